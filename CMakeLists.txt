@@ -1,0 +1,66 @@
+cmake_minimum_required(VERSION 3.20)
+project(aobox VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(AOBOX_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(AOBOX_BUILD_BENCHMARKS "Build the Google Benchmark harness" ON)
+option(AOBOX_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+if(AOBOX_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# --- Dependencies: Debian 12 packages only (tools/install-deps.sh) -------------
+find_package(embree 3 REQUIRED)
+find_package(TBB REQUIRED)
+find_package(OpenMesh REQUIRED)
+find_package(OpenEXR 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(fmt REQUIRED)
+
+# Debian's OpenSubdivConfig.cmake imports a libosdCPU.a the package does not
+# ship, so it fails even when not REQUIRED: find the header and library directly.
+find_path(OPENSUBDIV_INCLUDE_DIR opensubdiv/far/topologyRefiner.h REQUIRED)
+find_library(OPENSUBDIV_CPU_LIBRARY osdCPU REQUIRED)
+add_library(aobox_opensubdiv INTERFACE)
+target_include_directories(aobox_opensubdiv INTERFACE ${OPENSUBDIV_INCLUDE_DIR})
+target_link_libraries(aobox_opensubdiv INTERFACE ${OPENSUBDIV_CPU_LIBRARY})
+
+find_path(STB_INCLUDE_DIR stb_image_write.h PATH_SUFFIXES stb REQUIRED)
+
+# --- The library ----------------------------------------------------------------
+file(GLOB_RECURSE AOBOX_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.cpp)
+add_library(aobox_core STATIC ${AOBOX_SOURCES})
+target_include_directories(aobox_core PUBLIC ${CMAKE_SOURCE_DIR}/src)
+target_include_directories(aobox_core PRIVATE ${STB_INCLUDE_DIR})
+target_compile_definitions(aobox_core PUBLIC AOBOX_VERSION="${PROJECT_VERSION}")
+target_compile_options(aobox_core PRIVATE -Wall -Wextra)
+target_link_libraries(aobox_core
+  PUBLIC TBB::tbb
+  PRIVATE embree OpenMeshCore OpenEXR::OpenEXR nlohmann_json::nlohmann_json fmt::fmt aobox_opensubdiv)
+
+# --- The CLI: a thin layer over the library ------------------------------------
+file(GLOB AOBOX_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tools/aobox/*.cpp)
+add_executable(aobox ${AOBOX_CLI_SOURCES})
+target_compile_options(aobox PRIVATE -Wall -Wextra)
+target_link_libraries(aobox PRIVATE aobox_core CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
+
+if(AOBOX_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+if(AOBOX_BUILD_BENCHMARKS)
+  find_package(benchmark QUIET)
+  if(benchmark_FOUND)
+    add_subdirectory(bench)
+  endif()
+endif()

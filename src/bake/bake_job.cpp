@@ -1,0 +1,107 @@
+#include "bake/bake_job.h"
+
+#include <cerrno>
+#include <cstdlib>
+
+#include "core/error.h"
+#include "core/parallel.h"
+#include "core/timer.h"
+#include "mesh/mesh_io.h"
+#include "output/atomic_file.h"
+#include "output/mesh_writer.h"
+#include "points/sample_points.h"
+#include "tracing/scene.h"
+
+namespace aobox {
+
+const char* to_string(BakeMethod method) {
+  return method == BakeMethod::monte_carlo ? "mc" : "cache";
+}
+
+DistanceSpec parse_distance(const std::string& text) {
+  DistanceSpec spec;
+  if (text.empty()) return spec;
+  std::string number = text;
+  if (number.back() == '%') {
+    spec.fraction_of_diagonal = true;
+    number.pop_back();
+  }
+  errno = 0;
+  char* end = nullptr;
+  double v = std::strtod(number.c_str(), &end);
+  if (number.empty() || end != number.c_str() + number.size() || errno == ERANGE || std::isnan(v))
+    throw Error(ErrorCode::usage, "--distance '" + text + "' is not a number (world units, or a percentage of the bounding-box diagonal such as 5%)");
+  if (!(v > 0)) throw Error(ErrorCode::usage, "--distance must be positive, got '" + text + "'");
+  spec.value = spec.fraction_of_diagonal ? v / 100.0 : v;
+  return spec;
+}
+
+std::string warning_summary(const MeshCheck& c) {
+  std::string s;
+  auto add = [&](size_t n, const char* one, const char* many) {
+    if (!n) return;
+    if (!s.empty()) s += ", ";
+    s += std::to_string(n) + " " + (n == 1 ? one : many);
+  };
+  add(c.degenerate_faces, "degenerate (zero-area) face", "degenerate (zero-area) faces");
+  add(c.duplicate_vertices, "duplicate vertex", "duplicate vertices");
+  add(c.unreferenced_vertices, "unreferenced vertex", "unreferenced vertices");
+  add(c.non_manifold_edges, "non-manifold edge", "non-manifold edges");
+  add(c.vertices_without_normal, "vertex without a usable normal (baked over the whole sphere)",
+      "vertices without a usable normal (baked over the whole sphere)");
+  add(c.file_normals_replaced, "unusable file normal replaced by a computed one",
+      "unusable file normals replaced by computed ones");
+  return s;
+}
+
+BakeSummary run_bake(const BakeJob& job) {
+  if (file_suffix(job.output) != "ply" && file_suffix(job.output) != "obj")
+    throw file_error(ErrorCode::usage, job.output, "unknown output format (aobox writes .ply and .obj meshes)");
+  ensure_not_same_file(job.input, job.output);
+  ensure_writable_target(job.output);
+  if (!job.report_path.empty()) {
+    ensure_not_same_file(job.input, job.report_path);
+    ensure_writable_target(job.report_path);
+  }
+  if (job.method == BakeMethod::cache)
+    throw Error(ErrorCode::usage, "--method cache is not available in this build yet; use --method mc");
+
+  ThreadLimit limit(job.threads);
+  BakeSummary summary;
+  summary.threads = limit.threads();
+
+  Stopwatch clock;
+  Mesh mesh = read_mesh(job.input);
+  summary.check = check_mesh(mesh);
+  std::vector<Vec3f> normals = vertex_normals(mesh);
+  summary.seconds.load = clock.seconds();
+
+  clock.restart();
+  std::unique_ptr<TracedScene> scene = TracedScene::build(mesh, triangulate(mesh));
+  SamplePoints points = vertex_points(mesh, normals, scene->frame());
+  summary.seconds.build = clock.seconds();
+
+  clock.restart();
+  MonteCarloOptions mc = job.monte_carlo;
+  summary.max_distance = job.distance.resolve(summary.check.bounds.diagonal());
+  mc.max_distance = float(summary.max_distance);
+  MonteCarloStats stats;
+  std::vector<float> accessibility = bake_monte_carlo(*scene, scene->frame(), points, mc, job.progress, &stats);
+  summary.rays_traced = stats.rays_traced;
+  summary.method_stats["points_without_normal"] = double(stats.points_without_normal);
+  summary.seconds.bake = clock.seconds();
+  double sum = 0;
+  for (float a : accessibility) sum += a;
+  summary.mean_accessibility = accessibility.empty() ? 0 : sum / double(accessibility.size());
+
+  clock.restart();
+  MeshWriteOptions write_options;
+  write_options.ascii = job.ascii;
+  write_options.comment = std::string("aobox ") + AOBOX_VERSION + " method=" + to_string(job.method) +
+                          " rays=" + std::to_string(mc.rays) + " seed=" + std::to_string(mc.seed);
+  write_baked_mesh(job.output, mesh, normals, accessibility, write_options);
+  summary.seconds.write = clock.seconds();
+  return summary;
+}
+
+}  // namespace aobox

@@ -1,0 +1,66 @@
+// One bake from file to file: load -> check -> build -> bake -> write, with
+// the statistics a report needs. The CLI is a thin layer over this.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "core/progress.h"
+#include "mesh/mesh_check.h"
+#include "reference/monte_carlo.h"
+
+namespace aobox {
+
+enum class BakeMethod { monte_carlo, cache };
+const char* to_string(BakeMethod method);
+
+// Maximum ray distance as given by the user: world units, or a fraction of the
+// bounding-box diagonal ("5%"). Empty = unbounded.
+struct DistanceSpec {
+  double value = INFINITY;
+  bool fraction_of_diagonal = false;
+  double resolve(double diagonal) const { return fraction_of_diagonal ? value * diagonal : value; }
+};
+// Throws aobox::Error (usage) on a malformed, negative or zero distance.
+DistanceSpec parse_distance(const std::string& text);
+
+struct BakeJob {
+  std::string input;
+  std::string output;             // .ply or .obj
+  std::string report_path;        // optional JSON report
+  BakeMethod method = BakeMethod::monte_carlo;
+  MonteCarloOptions monte_carlo;  // rays, seed (max_distance is set from `distance`)
+  DistanceSpec distance;
+  int threads = 0;                // 0 = all hardware threads
+  bool ascii = false;
+  ProgressCallback progress;      // may be empty
+};
+
+struct PhaseTimes {
+  double load = 0, build = 0, bake = 0, write = 0;
+  double total() const { return load + build + bake + write; }
+};
+
+struct BakeSummary {
+  MeshCheck check;
+  PhaseTimes seconds;
+  uint64_t rays_traced = 0;
+  double max_distance = INFINITY;   // world units
+  int threads = 0;
+  std::map<std::string, double> method_stats;  // method-specific counters
+  double mean_accessibility = 0;
+};
+
+// Runs the whole job. Throws aobox::Error; on error no output file exists.
+BakeSummary run_bake(const BakeJob& job);
+
+// The JSON report of a finished bake (version, options, counts, rays, phases).
+std::string bake_report_json(const BakeJob& job, const BakeSummary& summary);
+
+// "3 degenerate faces, 1 non-manifold edge", or "" when the mesh is clean.
+std::string warning_summary(const MeshCheck& check);
+
+}  // namespace aobox

@@ -1,0 +1,54 @@
+// Adapter: nlohmann::json for the bake report.
+#include <nlohmann/json.hpp>
+
+#include "bake/bake_job.h"
+
+namespace aobox {
+
+namespace {
+nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+}  // namespace
+
+std::string bake_report_json(const BakeJob& job, const BakeSummary& s) {
+  nlohmann::json j;
+  j["aobox_version"] = AOBOX_VERSION;
+  j["input"] = job.input;
+  j["output"] = job.output;
+  j["options"] = {{"method", to_string(job.method)},
+                  {"rays", job.monte_carlo.rays},
+                  {"seed", job.monte_carlo.seed},
+                  {"threads", s.threads},
+                  {"max_distance_world", number_or_null(s.max_distance)},
+                  {"ascii", job.ascii}};
+  const MeshCheck& c = s.check;
+  j["mesh"] = {{"vertices", c.vertices},
+               {"faces", c.faces},
+               {"triangles", c.triangles},
+               {"non_triangle_faces", c.non_triangle_faces},
+               {"components", c.components},
+               {"boundary_edges", c.boundary_edges},
+               {"has_file_normals", c.has_file_normals},
+               {"has_texcoords", c.has_texcoords},
+               {"bounds_min", {c.bounds.lo.x, c.bounds.lo.y, c.bounds.lo.z}},
+               {"bounds_max", {c.bounds.hi.x, c.bounds.hi.y, c.bounds.hi.z}},
+               {"warnings",
+                {{"degenerate_faces", c.degenerate_faces},
+                 {"duplicate_vertices", c.duplicate_vertices},
+                 {"unreferenced_vertices", c.unreferenced_vertices},
+                 {"non_manifold_edges", c.non_manifold_edges},
+                 {"vertices_without_normal", c.vertices_without_normal},
+                 {"file_normals_replaced", c.file_normals_replaced}}}};
+  j["rays_traced"] = s.rays_traced;
+  j["seconds"] = {{"load", s.seconds.load},
+                  {"build", s.seconds.build},
+                  {"bake", s.seconds.bake},
+                  {"write", s.seconds.write},
+                  {"total", s.seconds.total()}};
+  j["mean_accessibility"] = s.mean_accessibility;
+  nlohmann::json stats = nlohmann::json::object();
+  for (const auto& [key, value] : s.method_stats) stats[key] = value;
+  j["method_stats"] = stats;
+  return j.dump(2) + "\n";
+}
+
+}  // namespace aobox

@@ -1,0 +1,53 @@
+// The in-memory mesh aobox works on: polygons kept as read (for output),
+// a triangulation for tracing, and the attributes a bake needs.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/vec.h"
+
+namespace aobox {
+
+struct Mesh {
+  // Positions in double so that far-from-origin coordinates keep their
+  // precision until the tracer re-centres them.
+  std::vector<Vec3d> positions;
+
+  // Polygon faces: face f has the corners face_offsets[f] .. face_offsets[f+1]-1
+  // of face_vertices. face_offsets has face_count()+1 entries.
+  std::vector<uint32_t> face_offsets{0};
+  std::vector<uint32_t> face_vertices;
+
+  // Per-vertex normals read from the file; empty when the file had none.
+  std::vector<Vec3f> file_normals;
+
+  // Texture coordinates per face corner (index into `texcoords`), empty when the
+  // file had none. -1 marks a corner without a coordinate.
+  std::vector<Vec2f> texcoords;
+  std::vector<int32_t> corner_texcoord;
+
+  size_t vertex_count() const { return positions.size(); }
+  size_t face_count() const { return face_offsets.size() - 1; }
+  size_t corner_count() const { return face_vertices.size(); }
+  uint32_t face_size(size_t f) const { return face_offsets[f + 1] - face_offsets[f]; }
+  bool has_file_normals() const { return !file_normals.empty(); }
+  bool has_texcoords() const { return !corner_texcoord.empty(); }
+
+  void add_face(const std::vector<uint32_t>& vertices);
+  Box3d bounds() const;
+};
+
+// Triangles for tracing, each remembering the polygon it came from.
+struct Triangulation {
+  std::vector<std::array<uint32_t, 3>> triangles;
+  std::vector<uint32_t> source_face;
+};
+
+// Fan triangulation of every polygon (exact for convex polygons, which is what
+// mesh exporters write; a concave polygon gets overlapping fan triangles).
+Triangulation triangulate(const Mesh& mesh);
+
+}  // namespace aobox

@@ -1,0 +1,310 @@
+// Adapter: OpenMesh's file readers -> aobox::Mesh.
+//
+// OpenMesh parses the formats; aobox receives the raw stream through its own
+// BaseImporter, so no halfedge structure is built. That matters: OpenMesh's
+// PolyMesh would silently duplicate vertices of non-manifold faces (changing
+// vertex indices the output must keep) and costs memory we do not need.
+#include <sys/stat.h>
+
+#include <OpenMesh/Core/IO/IOManager.hh>
+#include <OpenMesh/Core/IO/importer/BaseImporter.hh>
+#include <OpenMesh/Core/System/omstream.hh>
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <cstring>
+#include <sstream>
+#include <unordered_map>
+
+#include "core/error.h"
+#include "mesh/mesh_io.h"
+
+namespace aobox {
+
+namespace {
+
+namespace OM = OpenMesh;
+
+// Cap on what a header may make us reserve up front: a file claiming 1e12
+// vertices must fail when the data runs out, not when memory does.
+constexpr size_t kMaxReserve = size_t(1) << 24;
+
+class MeshImporter final : public OM::IO::BaseImporter {
+ public:
+  explicit MeshImporter(Mesh& mesh) : mesh_(mesh) {}
+
+  std::string first_problem;  // the first structural problem found while reading
+  std::vector<Vec2f> vertex_texcoords;
+  std::vector<bool> vertex_has_texcoord;
+  bool any_vertex_texcoord = false;
+
+  OM::VertexHandle add_vertex(const OM::Vec3f& p) override { return push_vertex(Vec3d(p[0], p[1], p[2])); }
+  OM::VertexHandle add_vertex(const OM::Vec3d& p) override { return push_vertex(Vec3d(p[0], p[1], p[2])); }
+  OM::VertexHandle add_vertex() override { return push_vertex(Vec3d()); }
+  OM::HalfedgeHandle add_edge(OM::VertexHandle, OM::VertexHandle) override { return OM::HalfedgeHandle(); }
+
+  OM::FaceHandle add_face(const VHandles& handles) override {
+    size_t face = mesh_.face_count();
+    if (handles.size() < 3) {
+      note_problem("face " + std::to_string(face) + " has " + std::to_string(handles.size()) +
+                   " vertices (at least 3 needed)");
+      return OM::FaceHandle();
+    }
+    scratch_.clear();
+    for (const OM::VertexHandle& vh : handles) {
+      if (!vh.is_valid() || size_t(vh.idx()) >= mesh_.vertex_count()) {
+        note_problem("face " + std::to_string(face) + " uses vertex index " + std::to_string(vh.idx()) +
+                     ", out of range for " + std::to_string(mesh_.vertex_count()) + " vertices");
+        return OM::FaceHandle();
+      }
+      scratch_.push_back(uint32_t(vh.idx()));
+    }
+    mesh_.add_face(scratch_);
+    if (!mesh_.corner_texcoord.empty()) mesh_.corner_texcoord.resize(mesh_.corner_count(), -1);
+    return OM::FaceHandle(int(face));
+  }
+  OM::FaceHandle add_face(OM::HalfedgeHandle) override { return OM::FaceHandle(); }
+
+  // OpenMesh hands the texture coordinates of a face in corner order,
+  // starting at the corner of vertex `vh`.
+  void add_face_texcoords(OM::FaceHandle fh, OM::VertexHandle vh, const std::vector<OM::Vec2f>& tc) override {
+    if (!fh.is_valid() || size_t(fh.idx()) >= mesh_.face_count() || tc.empty()) return;
+    size_t f = size_t(fh.idx());
+    uint32_t begin = mesh_.face_offsets[f], n = mesh_.face_size(f);
+    uint32_t start = 0;
+    for (uint32_t k = 0; k < n; ++k)
+      if (int(mesh_.face_vertices[begin + k]) == vh.idx()) start = k;
+    if (mesh_.corner_texcoord.empty()) mesh_.corner_texcoord.assign(mesh_.corner_count(), -1);
+    // OpenMesh may hand the same face's coordinates more than once; equal
+    // values share one entry, so the pool stays as compact as the file's.
+    for (uint32_t k = 0; k < n && k < tc.size(); ++k)
+      mesh_.corner_texcoord[begin + (start + k) % n] = texcoord_index(tc[k][0], tc[k][1]);
+  }
+  void add_face_texcoords(OM::FaceHandle fh, OM::VertexHandle vh, const std::vector<OM::Vec3f>& tc) override {
+    std::vector<OM::Vec2f> uv;
+    for (const auto& t : tc) uv.emplace_back(t[0], t[1]);
+    add_face_texcoords(fh, vh, uv);
+  }
+
+  void set_normal(OM::VertexHandle vh, const OM::Vec3f& n) override {
+    if (!valid_vertex(vh)) return;
+    if (mesh_.file_normals.empty()) mesh_.file_normals.assign(mesh_.vertex_count(), Vec3f());
+    mesh_.file_normals.resize(mesh_.vertex_count());
+    mesh_.file_normals[size_t(vh.idx())] = {n[0], n[1], n[2]};
+  }
+  void set_normal(OM::VertexHandle vh, const OM::Vec3d& n) override {
+    set_normal(vh, OM::Vec3f(float(n[0]), float(n[1]), float(n[2])));
+  }
+  void set_texcoord(OM::VertexHandle vh, const OM::Vec2f& t) override {
+    if (!valid_vertex(vh)) return;
+    vertex_texcoords.resize(mesh_.vertex_count());
+    vertex_has_texcoord.resize(mesh_.vertex_count(), false);
+    vertex_texcoords[size_t(vh.idx())] = {t[0], t[1]};
+    vertex_has_texcoord[size_t(vh.idx())] = true;
+    any_vertex_texcoord = true;
+  }
+  void set_texcoord(OM::VertexHandle vh, const OM::Vec3f& t) override {
+    set_texcoord(vh, OM::Vec2f(t[0], t[1]));
+  }
+  void set_point(OM::VertexHandle vh, const OM::Vec3f& p) override {
+    if (valid_vertex(vh)) mesh_.positions[size_t(vh.idx())] = Vec3d(p[0], p[1], p[2]);
+  }
+
+  // Attributes aobox does not use.
+  void set_face_texindex(OM::FaceHandle, int) override {}
+  void set_halfedge(OM::VertexHandle, OM::HalfedgeHandle) override {}
+  void set_color(OM::VertexHandle, const OM::Vec3uc&) override {}
+  void set_color(OM::VertexHandle, const OM::Vec4uc&) override {}
+  void set_color(OM::VertexHandle, const OM::Vec3f&) override {}
+  void set_color(OM::VertexHandle, const OM::Vec4f&) override {}
+  void set_status(OM::VertexHandle, const OM::Attributes::StatusInfo&) override {}
+  void set_next(OM::HalfedgeHandle, OM::HalfedgeHandle) override {}
+  void set_face(OM::HalfedgeHandle, OM::FaceHandle) override {}
+  void request_face_texcoords2D() override {}
+  void set_texcoord(OM::HalfedgeHandle, const OM::Vec2f&) override {}
+  void set_texcoord(OM::HalfedgeHandle, const OM::Vec3f&) override {}
+  void set_status(OM::HalfedgeHandle, const OM::Attributes::StatusInfo&) override {}
+  void set_color(OM::EdgeHandle, const OM::Vec3uc&) override {}
+  void set_color(OM::EdgeHandle, const OM::Vec4uc&) override {}
+  void set_color(OM::EdgeHandle, const OM::Vec3f&) override {}
+  void set_color(OM::EdgeHandle, const OM::Vec4f&) override {}
+  void set_status(OM::EdgeHandle, const OM::Attributes::StatusInfo&) override {}
+  void set_normal(OM::FaceHandle, const OM::Vec3f&) override {}
+  void set_normal(OM::FaceHandle, const OM::Vec3d&) override {}
+  void set_color(OM::FaceHandle, const OM::Vec3uc&) override {}
+  void set_color(OM::FaceHandle, const OM::Vec4uc&) override {}
+  void set_color(OM::FaceHandle, const OM::Vec3f&) override {}
+  void set_color(OM::FaceHandle, const OM::Vec4f&) override {}
+  void set_status(OM::FaceHandle, const OM::Attributes::StatusInfo&) override {}
+  void add_texture_information(int, std::string) override {}
+
+  void reserve(unsigned int nv, unsigned int, unsigned int nf) override {
+    mesh_.positions.reserve(std::min<size_t>(nv, kMaxReserve));
+    mesh_.face_offsets.reserve(std::min<size_t>(size_t(nf) + 1, kMaxReserve));
+  }
+  size_t n_vertices() const override { return mesh_.vertex_count(); }
+  size_t n_faces() const override { return mesh_.face_count(); }
+  size_t n_edges() const override { return 0; }
+
+ private:
+  OM::VertexHandle push_vertex(const Vec3d& p) {
+    mesh_.positions.push_back(p);
+    if (!mesh_.file_normals.empty()) mesh_.file_normals.resize(mesh_.vertex_count());
+    return OM::VertexHandle(int(mesh_.vertex_count() - 1));
+  }
+  bool valid_vertex(OM::VertexHandle vh) const {
+    return vh.is_valid() && size_t(vh.idx()) < mesh_.vertex_count();
+  }
+  void note_problem(const std::string& problem) {
+    if (first_problem.empty()) first_problem = problem;
+  }
+
+  int32_t texcoord_index(float u, float v) {
+    uint64_t key;
+    uint32_t bu, bv;
+    std::memcpy(&bu, &u, 4);
+    std::memcpy(&bv, &v, 4);
+    key = (uint64_t(bu) << 32) | bv;
+    auto [it, inserted] = texcoord_lookup_.emplace(key, int32_t(mesh_.texcoords.size()));
+    if (inserted) mesh_.texcoords.push_back({u, v});
+    return it->second;
+  }
+
+  Mesh& mesh_;
+  std::vector<uint32_t> scratch_;
+  std::unordered_map<uint64_t, int32_t> texcoord_lookup_;
+};
+
+// OpenMesh reports why a read failed only on its log streams; collect them so
+// the reason can go into aobox's one-line error instead of a stray log line.
+class OpenMeshLogCapture {
+ public:
+  OpenMeshLogCapture() {
+    ::omerr().disconnect(std::cerr);
+    ::omout().disable();
+    ::omlog().disable();
+    ::omerr().connect(captured_);
+  }
+  ~OpenMeshLogCapture() { ::omerr().disconnect(captured_); }
+  std::string first_line() {
+    ::omerr().flush();
+    std::string text = captured_.str(), line;
+    std::istringstream in(text);
+    while (std::getline(in, line)) {
+      line.erase(0, line.find_first_not_of(" \t\r"));
+      while (!line.empty() && (line.back() == '\r' || line.back() == ' ' || line.back() == '\n')) line.pop_back();
+      if (!line.empty()) return line;
+    }
+    return {};
+  }
+
+ private:
+  std::ostringstream captured_;
+};
+
+// OpenMesh's OBJ reader drops a `v` line whose numbers do not parse (nan,
+// inf, garbage), which would surface later as a misleading index error. On
+// that path only, find the first such line to name it.
+std::string find_bad_obj_vertex_line(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  size_t number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    if (line.size() < 2 || line[0] != 'v' || (line[1] != ' ' && line[1] != '\t')) continue;
+    std::istringstream fields(line.substr(2));
+    std::string token;
+    int parsed = 0;
+    for (; parsed < 3 && fields >> token; ++parsed) {
+      char* end = nullptr;
+      double value = std::strtod(token.c_str(), &end);
+      if (end != token.c_str() + token.size())
+        return "line " + std::to_string(number) + ": vertex coordinate '" + token + "' is not a number";
+      if (!std::isfinite(value))
+        return "line " + std::to_string(number) + ": vertex has a non-finite coordinate (" + token + ")";
+    }
+    if (parsed < 3) return "line " + std::to_string(number) + ": vertex has fewer than 3 coordinates";
+  }
+  return {};
+}
+
+}  // namespace
+
+std::string file_suffix(const std::string& path) {
+  size_t slash = path.find_last_of('/');
+  size_t dot = path.find_last_of('.');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return {};
+  std::string s = path.substr(dot + 1);
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  return s;
+}
+
+Mesh read_mesh(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) throw file_error(ErrorCode::io, path, "no such file");
+  if (S_ISDIR(st.st_mode)) throw file_error(ErrorCode::io, path, "is a directory, not a mesh file");
+  {
+    std::ifstream probe(path, std::ios::binary);
+    if (!probe) throw file_error(ErrorCode::io, path, "cannot be opened for reading");
+  }
+  if (st.st_size == 0) throw file_error(ErrorCode::invalid_input, path, "file is empty");
+
+  std::string suffix = file_suffix(path);
+  if (suffix != "obj" && suffix != "ply" && suffix != "off" && suffix != "stl")
+    throw file_error(ErrorCode::invalid_input, path,
+                     "unknown mesh format '" + (suffix.empty() ? std::string("(no suffix)") : "." + suffix) +
+                         "' (aobox reads .obj, .ply, .off, .stl)");
+
+  Mesh mesh;
+  MeshImporter importer(mesh);
+  OM::IO::Options options;
+  options += OM::IO::Options::VertexNormal;
+  options += OM::IO::Options::VertexTexCoord;
+  options += OM::IO::Options::FaceTexCoord;
+
+  bool ok = false;
+  std::string reason;
+  {
+    OpenMeshLogCapture log;
+    try {
+      ok = OM::IO::IOManager().read(path, importer, options);
+    } catch (const std::bad_alloc&) {
+      throw file_error(ErrorCode::invalid_input, path, "header claims more data than can be held in memory");
+    } catch (const std::exception& e) {
+      throw file_error(ErrorCode::invalid_input, path, std::string("cannot be parsed: ") + e.what());
+    }
+    reason = log.first_line();
+  }
+  if (suffix == "obj" && (!importer.first_problem.empty() || !ok)) {
+    std::string bad = find_bad_obj_vertex_line(path);
+    if (!bad.empty()) throw file_error(ErrorCode::invalid_input, path, bad);
+  }
+  if (!importer.first_problem.empty()) throw file_error(ErrorCode::invalid_input, path, importer.first_problem);
+  if (!ok)
+    throw file_error(ErrorCode::invalid_input, path,
+                     "cannot be parsed as ." + suffix + (reason.empty() ? std::string() : " (" + reason + ")"));
+  if (mesh.vertex_count() == 0) throw file_error(ErrorCode::invalid_input, path, "has no vertices");
+  if (mesh.face_count() == 0) throw file_error(ErrorCode::invalid_input, path, "has no faces");
+  for (size_t v = 0; v < mesh.vertex_count(); ++v)
+    if (!is_finite(mesh.positions[v]))
+      throw file_error(ErrorCode::invalid_input, path,
+                       "vertex " + std::to_string(v) + " has a non-finite coordinate (NaN or Inf)");
+
+  if (!options.vertex_has_normal()) mesh.file_normals.clear();
+  if (mesh.has_file_normals()) mesh.file_normals.resize(mesh.vertex_count());
+
+  // Per-vertex UVs (PLY u v / s t) become per-corner UVs, the one form aobox keeps.
+  if (mesh.corner_texcoord.empty() && importer.any_vertex_texcoord) {
+    importer.vertex_texcoords.resize(mesh.vertex_count());
+    importer.vertex_has_texcoord.resize(mesh.vertex_count(), false);
+    mesh.texcoords = importer.vertex_texcoords;
+    mesh.corner_texcoord.resize(mesh.corner_count());
+    for (size_t c = 0; c < mesh.corner_count(); ++c) {
+      uint32_t v = mesh.face_vertices[c];
+      mesh.corner_texcoord[c] = importer.vertex_has_texcoord[v] ? int32_t(v) : -1;
+    }
+  }
+  return mesh;
+}
+
+}  // namespace aobox

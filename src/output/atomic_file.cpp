@@ -1,0 +1,85 @@
+#include "output/atomic_file.h"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <climits>
+#include <cstdlib>
+#include <cstring>
+#include <vector>
+
+#include "core/error.h"
+
+namespace aobox {
+
+namespace {
+std::string folder_of(const std::string& path) {
+  size_t slash = path.find_last_of('/');
+  if (slash == std::string::npos) return ".";
+  if (slash == 0) return "/";
+  return path.substr(0, slash);
+}
+std::string name_of(const std::string& path) {
+  size_t slash = path.find_last_of('/');
+  return slash == std::string::npos ? path : path.substr(slash + 1);
+}
+}  // namespace
+
+void ensure_writable_target(const std::string& path) {
+  if (path.empty()) throw Error(ErrorCode::usage, "output path is empty");
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode))
+    throw file_error(ErrorCode::io, path, "is a directory; give an output file name");
+  std::string folder = folder_of(path);
+  if (::stat(folder.c_str(), &st) != 0 || !S_ISDIR(st.st_mode))
+    throw file_error(ErrorCode::io, path, "cannot be written: folder '" + folder + "' does not exist");
+  if (::access(folder.c_str(), W_OK) != 0)
+    throw file_error(ErrorCode::io, path, "cannot be written: folder '" + folder + "' is not writable");
+}
+
+void ensure_not_same_file(const std::string& input, const std::string& output) {
+  struct stat a {}, b {};
+  if (::stat(input.c_str(), &a) == 0 && ::stat(output.c_str(), &b) == 0 && a.st_dev == b.st_dev &&
+      a.st_ino == b.st_ino)
+    throw file_error(ErrorCode::usage, output, "is the input file; aobox never overwrites its input");
+}
+
+AtomicOutputFile::AtomicOutputFile(const std::string& target) : target_(target) {
+  ensure_writable_target(target);
+  std::string pattern = folder_of(target) + "/." + name_of(target) + ".tmp-XXXXXX";
+  std::vector<char> buf(pattern.begin(), pattern.end());
+  buf.push_back('\0');
+  int fd = ::mkstemp(buf.data());
+  if (fd < 0) throw file_error(ErrorCode::io, target, std::string("cannot be written: ") + std::strerror(errno));
+  ::fchmod(fd, 0644);
+  ::close(fd);
+  temp_ = buf.data();
+}
+
+AtomicOutputFile::~AtomicOutputFile() {
+  if (!committed_ && !temp_.empty()) ::unlink(temp_.c_str());
+}
+
+void AtomicOutputFile::commit() {
+  if (::rename(temp_.c_str(), target_.c_str()) != 0)
+    throw file_error(ErrorCode::io, target_, std::string("cannot be written: ") + std::strerror(errno));
+  committed_ = true;
+}
+
+}  // namespace aobox
+
+#include <cstdio>
+
+namespace aobox {
+void write_text_file(const std::string& path, const std::string& text) {
+  AtomicOutputFile out(path);
+  std::FILE* f = std::fopen(out.temp_path().c_str(), "w");
+  if (!f) throw file_error(ErrorCode::io, path, "cannot be opened for writing");
+  bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
+  ok = (std::fclose(f) == 0) && ok;
+  if (!ok) throw file_error(ErrorCode::io, path, "write failed (disk full?)");
+  out.commit();
+}
+}  // namespace aobox

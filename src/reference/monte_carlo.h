@@ -1,0 +1,43 @@
+// The brute-force Monte Carlo baker: the ground truth of every accuracy claim
+// and the speed baseline of every speed claim.
+//
+// Accessibility A(p, n) = 1/pi * integral over the hemisphere of V(p, w) (n.w) dw
+// is estimated with K cosine-distributed directions per point (importance
+// sampling the cosine, so each ray's weight is 1/K). Directions come from a
+// K-point Hammersley set with a per-point Cranley-Patterson rotation seeded by
+// (point index, seed): stratified, unbiased, and independent of threads.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "core/progress.h"
+#include "points/sample_points.h"
+#include "tracing/ray_query.h"
+#include "tracing/scene.h"
+
+namespace aobox {
+
+struct MonteCarloOptions {
+  uint32_t rays = 256;              // K per point; error ~ sqrt(A(1-A)/K) or better
+  uint64_t seed = 0;                // with the point index, fixes every direction
+  float max_distance = INFINITY;    // D in scene units; +inf = unbounded
+};
+
+struct MonteCarloStats {
+  uint64_t rays_traced = 0;
+  uint64_t points_without_normal = 0;  // traced over the whole sphere instead
+  double seconds = 0.0;
+};
+
+// Accessibility of point `index` (exposed for the cache's fallback).
+float monte_carlo_point(const RayQuery& scene, const SceneFrame& frame, const Vec3f& position, const Vec3f& normal,
+                        uint64_t index, const MonteCarloOptions& options);
+
+// Bakes every point of `points` (or only those listed in `subset`, when given:
+// result[i] then belongs to subset[i]).
+std::vector<float> bake_monte_carlo(const RayQuery& scene, const SceneFrame& frame, const SamplePoints& points,
+                                    const MonteCarloOptions& options, const ProgressCallback& progress = {},
+                                    MonteCarloStats* stats = nullptr, const std::vector<uint32_t>* subset = nullptr);
+
+}  // namespace aobox

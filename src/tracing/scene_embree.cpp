@@ -1,0 +1,232 @@
+// Adapter: Embree 3 behind aobox's RayQuery interface.
+#include <embree3/rtcore.h>
+#include <pmmintrin.h>
+#include <xmmintrin.h>
+
+#include <algorithm>
+#include <cstring>
+#include <string>
+
+#include "core/error.h"
+#include "tracing/scene.h"
+
+namespace aobox {
+
+namespace {
+
+constexpr size_t kPacket = 16;
+
+void embree_error(void* user, RTCError code, const char* message) {
+  auto* last = static_cast<std::string*>(user);
+  if (last->empty()) *last = std::string("Embree error ") + std::to_string(int(code)) + ": " + (message ? message : "");
+}
+
+void init_context(RTCIntersectContext& context, bool coherent) {
+  rtcInitIntersectContext(&context);
+  context.flags = coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+}
+
+void to_rtc(const Ray& r, RTCRay& out) {
+  out.org_x = r.origin.x;
+  out.org_y = r.origin.y;
+  out.org_z = r.origin.z;
+  out.tnear = r.t_near;
+  out.dir_x = r.direction.x;
+  out.dir_y = r.direction.y;
+  out.dir_z = r.direction.z;
+  out.time = 0.0f;
+  out.tfar = r.t_far;
+  out.mask = 0xffffffffu;
+  out.id = 0;
+  out.flags = 0;
+}
+
+template <typename Packet>
+int fill_packet(const Ray* rays, size_t n, Packet& p, int* valid) {
+  for (size_t i = 0; i < kPacket; ++i) {
+    if (i < n) {
+      const Ray& r = rays[i];
+      p.org_x[i] = r.origin.x;
+      p.org_y[i] = r.origin.y;
+      p.org_z[i] = r.origin.z;
+      p.tnear[i] = r.t_near;
+      p.dir_x[i] = r.direction.x;
+      p.dir_y[i] = r.direction.y;
+      p.dir_z[i] = r.direction.z;
+      p.tfar[i] = r.t_far;
+      p.time[i] = 0.0f;
+      p.mask[i] = 0xffffffffu;
+      p.id[i] = 0;
+      p.flags[i] = 0;
+      valid[i] = -1;
+    } else {
+      valid[i] = 0;
+    }
+  }
+  return int(std::min(n, kPacket));
+}
+
+struct PointQueryState {
+  const Box3f* box;
+  const std::vector<Vec3f>* positions;
+  const std::vector<std::array<uint32_t, 3>>* triangles;
+  const std::function<bool(uint32_t)>* visit;
+  bool stopped = false;
+};
+
+bool point_query_callback(RTCPointQueryFunctionArguments* args) {
+  auto* s = static_cast<PointQueryState*>(args->userPtr);
+  if (s->stopped) return false;
+  const auto& t = (*s->triangles)[args->primID];
+  Box3f tb;
+  for (uint32_t v : t) tb.extend((*s->positions)[v]);
+  const Box3f& b = *s->box;
+  if (tb.hi.x < b.lo.x || tb.lo.x > b.hi.x || tb.hi.y < b.lo.y || tb.lo.y > b.hi.y || tb.hi.z < b.lo.z ||
+      tb.lo.z > b.hi.z)
+    return false;
+  if (!(*s->visit)(args->primID)) {
+    s->stopped = true;
+    args->query->radius = 0.0f;  // shrink the query so traversal ends quickly
+    return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+struct TracedScene::Impl {
+  RTCDevice device = nullptr;
+  RTCScene scene = nullptr;
+  std::string last_error;
+  SceneFrame frame;
+  std::vector<Vec3f> positions;  // local frame
+  std::vector<float> padded_vertices;
+  std::vector<std::array<uint32_t, 3>> triangles;
+  TraceMode mode = TraceMode::packet16;
+
+  ~Impl() {
+    if (scene) rtcReleaseScene(scene);
+    if (device) rtcReleaseDevice(device);
+  }
+};
+
+TracedScene::TracedScene() : impl_(std::make_unique<Impl>()) {}
+TracedScene::~TracedScene() = default;
+
+void enable_fast_float_mode() {
+  _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
+  _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
+}
+
+std::unique_ptr<TracedScene> TracedScene::build(const Mesh& mesh, const Triangulation& triangulation) {
+  std::unique_ptr<TracedScene> ts(new TracedScene());
+  Impl& im = *ts->impl_;
+  Box3d bounds = mesh.bounds();
+  im.frame.origin = bounds.center();
+  double radius = 0.5 * bounds.diagonal();
+  im.frame.radius = radius > 0 ? float(radius) : 1.0f;
+
+  im.positions.resize(mesh.vertex_count());
+  for (size_t v = 0; v < mesh.vertex_count(); ++v) im.positions[v] = im.frame.to_local(mesh.positions[v]);
+  im.triangles = triangulation.triangles;
+  // Embree reads the last vertex with a 16-byte load: pad by one float.
+  im.padded_vertices.resize(3 * im.positions.size() + 1, 0.0f);
+  std::memcpy(im.padded_vertices.data(), im.positions.data(), sizeof(float) * 3 * im.positions.size());
+
+  im.device = rtcNewDevice(nullptr);
+  if (!im.device) throw Error(ErrorCode::internal, "cannot create an Embree device");
+  rtcSetDeviceErrorFunction(im.device, embree_error, &im.last_error);
+  im.scene = rtcNewScene(im.device);
+  // Robust mode: rays cannot slip through the shared edges of a closed surface.
+  rtcSetSceneFlags(im.scene, RTC_SCENE_FLAG_ROBUST);
+  rtcSetSceneBuildQuality(im.scene, RTC_BUILD_QUALITY_MEDIUM);
+
+  RTCGeometry geom = rtcNewGeometry(im.device, RTC_GEOMETRY_TYPE_TRIANGLE);
+  rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, im.padded_vertices.data(), 0,
+                             3 * sizeof(float), im.positions.size());
+  rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, im.triangles.data(), 0,
+                             3 * sizeof(uint32_t), im.triangles.size());
+  rtcCommitGeometry(geom);
+  rtcAttachGeometry(im.scene, geom);
+  rtcReleaseGeometry(geom);
+  rtcCommitScene(im.scene);
+  if (!im.last_error.empty()) throw Error(ErrorCode::internal, "building the ray-tracing scene: " + im.last_error);
+  return ts;
+}
+
+const SceneFrame& TracedScene::frame() const { return impl_->frame; }
+const std::vector<Vec3f>& TracedScene::local_positions() const { return impl_->positions; }
+const std::vector<std::array<uint32_t, 3>>& TracedScene::triangles() const { return impl_->triangles; }
+void TracedScene::set_trace_mode(TraceMode mode) { impl_->mode = mode; }
+
+void TracedScene::occluded(const Ray* rays, size_t count, uint8_t* occluded) const {
+  RTCIntersectContext context;
+  switch (impl_->mode) {
+    case TraceMode::single: {
+      init_context(context, false);
+      for (size_t i = 0; i < count; ++i) {
+        RTCRay r;
+        to_rtc(rays[i], r);
+        rtcOccluded1(impl_->scene, &context, &r);
+        occluded[i] = r.tfar < 0.0f;
+      }
+      break;
+    }
+    case TraceMode::stream: {
+      init_context(context, false);
+      RTCRay batch[kPacket];
+      for (size_t begin = 0; begin < count; begin += kPacket) {
+        size_t n = std::min(kPacket, count - begin);
+        for (size_t i = 0; i < n; ++i) to_rtc(rays[begin + i], batch[i]);
+        rtcOccluded1M(impl_->scene, &context, batch, unsigned(n), sizeof(RTCRay));
+        for (size_t i = 0; i < n; ++i) occluded[begin + i] = batch[i].tfar < 0.0f;
+      }
+      break;
+    }
+    case TraceMode::packet16: {
+      init_context(context, true);
+      alignas(64) RTCRay16 packet;
+      alignas(64) int valid[kPacket];
+      for (size_t begin = 0; begin < count; begin += kPacket) {
+        int n = fill_packet(rays + begin, count - begin, packet, valid);
+        rtcOccluded16(valid, impl_->scene, &context, &packet);
+        for (int i = 0; i < n; ++i) occluded[begin + size_t(i)] = packet.tfar[i] < 0.0f;
+      }
+      break;
+    }
+  }
+}
+
+void TracedScene::intersect(const Ray* rays, size_t count, float* t_hit) const {
+  RTCIntersectContext context;
+  init_context(context, true);
+  alignas(64) RTCRayHit16 packet;
+  alignas(64) int valid[kPacket];
+  for (size_t begin = 0; begin < count; begin += kPacket) {
+    int n = fill_packet(rays + begin, count - begin, packet.ray, valid);
+    for (size_t i = 0; i < kPacket; ++i) {
+      packet.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+      packet.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+    }
+    rtcIntersect16(valid, impl_->scene, &context, &packet);
+    for (int i = 0; i < n; ++i)
+      t_hit[begin + size_t(i)] = packet.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID ? packet.ray.tfar[i] : INFINITY;
+  }
+}
+
+void TracedScene::triangles_near(const Box3f& box, const std::function<bool(uint32_t)>& visit) const {
+  if (box.empty()) return;
+  PointQueryState state{&box, &impl_->positions, &impl_->triangles, &visit};
+  Vec3f c = box.center();
+  RTCPointQuery query;
+  query.x = c.x;
+  query.y = c.y;
+  query.z = c.z;
+  query.time = 0.0f;
+  query.radius = 0.5f * box.diagonal() * 1.0001f + 1e-30f;
+  RTCPointQueryContext context;
+  rtcInitPointQueryContext(&context);
+  rtcPointQuery(impl_->scene, &query, &context, point_query_callback, &state);
+}
+
+}  // namespace aobox

@@ -1,0 +1,22 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_library(aobox_test_scenes STATIC scenes.cpp)
+target_link_libraries(aobox_test_scenes PUBLIC aobox_core)
+target_include_directories(aobox_test_scenes PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
+function(aobox_test name)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE aobox_test_scenes aobox_core GTest::gtest_main OpenMeshCore ${ARGN})
+  target_compile_definitions(${name} PRIVATE
+    AOBOX_BIN="$<TARGET_FILE:aobox>"
+    AOBOX_MESHES="${CMAKE_SOURCE_DIR}/meshes"
+    AOBOX_SHARED_MESHES="${CMAKE_SOURCE_DIR}/../shared/meshes")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+aobox_test(test_sampling)
+aobox_test(test_mesh)
+aobox_test(test_closed_forms)
+aobox_test(test_cli)
+add_dependencies(test_cli aobox)

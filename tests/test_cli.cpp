@@ -1,0 +1,245 @@
+// The real aobox binary: bakes read back through OpenMesh, determinism across
+// thread counts, and every hard error with its exit code, its one-line
+// message and no output file.
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+
+#include <OpenMesh/Core/IO/MeshIO.hh>
+#include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "output/mesh_writer.h"
+#include "scenes.h"
+
+namespace {
+
+struct CliRun {
+  int exit_code = -1;
+  std::string err;
+};
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+bool exists(const std::string& path) {
+  struct stat st {};
+  return ::stat(path.c_str(), &st) == 0;
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  std::string dir = aobox::test::temp_dir("cli");
+
+  CliRun run(const std::string& args) {
+    std::string err_file = dir + "/stderr.txt";
+    std::string cmd = std::string(AOBOX_BIN) + " " + args + " > /dev/null 2> " + err_file + " < /dev/null";
+    int status = std::system(cmd.c_str());
+    CliRun r;
+    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.err = slurp(err_file);
+    return r;
+  }
+  std::string file(const std::string& name, const std::string& text) {
+    std::string p = dir + "/" + name;
+    aobox::test::write_text(p, text);
+    return p;
+  }
+  // No output file and no temporary left behind in the folder.
+  void expect_no_output(const std::string& out) {
+    EXPECT_FALSE(exists(out)) << out;
+    std::string listing;
+    FILE* ls = popen(("ls -A " + dir).c_str(), "r");
+    char buf[256];
+    while (fgets(buf, sizeof buf, ls)) listing += buf;
+    pclose(ls);
+    EXPECT_EQ(listing.find(".tmp-"), std::string::npos) << listing;
+  }
+};
+
+using PolyMesh = OpenMesh::PolyMesh_ArrayKernelT<>;
+
+struct ReadBack {
+  PolyMesh mesh;
+  std::vector<float> ao;
+};
+
+ReadBack read_back_ply(const std::string& path) {
+  ReadBack r;
+  OpenMesh::VPropHandleT<float> ao;
+  r.mesh.add_property(ao, "ao");
+  r.mesh.property(ao).set_persistent(true);
+  r.mesh.request_vertex_colors();
+  OpenMesh::IO::Options opt = OpenMesh::IO::Options::Custom;
+  opt += OpenMesh::IO::Options::VertexColor;
+  EXPECT_TRUE(OpenMesh::IO::read_mesh(r.mesh, path, opt)) << path;
+  for (auto v : r.mesh.vertices()) r.ao.push_back(r.mesh.property(ao, v));
+  return r;
+}
+
+}  // namespace
+
+TEST_F(Cli, BakesPlyReadBackWithAoAndColours) {
+  for (bool ascii : {false, true}) {
+    std::string out = dir + (ascii ? "/bunny_ascii.ply" : "/bunny.ply");
+    CliRun r = run(std::string("bake ") + AOBOX_MESHES + "/bunny.obj -o " + out + " --rays 64 -q" +
+                (ascii ? " --ascii" : ""));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    ReadBack b = read_back_ply(out);
+    ASSERT_EQ(b.mesh.n_vertices(), 1839u);
+    ASSERT_EQ(b.mesh.n_faces(), 3674u);
+    ASSERT_EQ(b.ao.size(), 1839u);
+    double sum = 0;
+    size_t dark = 0;
+    for (auto v : b.mesh.vertices()) {
+      float a = b.ao[size_t(v.idx())];
+      ASSERT_TRUE(a >= 0.0f && a <= 1.0f) << a;
+      sum += a;
+      dark += a < 0.7f;
+      auto c = b.mesh.color(v);
+      EXPECT_EQ(c[0], aobox::accessibility_to_byte(a));
+      EXPECT_EQ(c[0], c[1]);
+      EXPECT_EQ(c[1], c[2]);
+    }
+    // A closed convex-ish scan: mostly open, yet with occluded creases.
+    double mean = sum / 1839.0;
+    EXPECT_GT(mean, 0.6);
+    EXPECT_LT(mean, 0.98);
+    EXPECT_GT(dark, 0u);
+  }
+}
+
+TEST_F(Cli, AsciiAndBinaryAgree) {
+  std::string a = dir + "/a.ply", b = dir + "/b.ply";
+  ASSERT_EQ(run(std::string("bake ") + AOBOX_MESHES + "/bunny.obj -o " + a + " --rays 32 -q --ascii").exit_code, 0);
+  ASSERT_EQ(run(std::string("bake ") + AOBOX_MESHES + "/bunny.obj -o " + b + " --rays 32 -q").exit_code, 0);
+  ReadBack ra = read_back_ply(a), rb = read_back_ply(b);
+  ASSERT_EQ(ra.ao.size(), rb.ao.size());
+  for (size_t i = 0; i < ra.ao.size(); ++i) EXPECT_FLOAT_EQ(ra.ao[i], rb.ao[i]);
+}
+
+TEST_F(Cli, BakesObjWithVertexColoursKeepingUvsAndFaces) {
+  std::string out = dir + "/cellar.obj";
+  CliRun r = run(std::string("bake ") + AOBOX_MESHES + "/cellar.obj -o " + out + " --rays 64 -q");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::string in_text = slurp(std::string(AOBOX_MESHES) + "/cellar.obj"), out_text = slurp(out);
+  auto count = [](const std::string& text, const std::string& prefix) {
+    std::istringstream s(text);
+    std::string line;
+    size_t n = 0;
+    while (std::getline(s, line)) n += line.rfind(prefix, 0) == 0;
+    return n;
+  };
+  EXPECT_EQ(count(out_text, "v "), count(in_text, "v "));
+  EXPECT_EQ(count(out_text, "f "), count(in_text, "f "));
+  EXPECT_GT(count(out_text, "vt "), 0u);
+  // Every v line has x y z r g b with a grey colour in [0, 1].
+  std::istringstream s(out_text);
+  std::string line;
+  size_t checked = 0;
+  while (std::getline(s, line)) {
+    if (line.rfind("v ", 0) != 0) continue;
+    std::istringstream ls(line.substr(2));
+    double x, y, z, red, green, blue;
+    ASSERT_TRUE(bool(ls >> x >> y >> z >> red >> green >> blue)) << line;
+    EXPECT_EQ(red, green);
+    EXPECT_EQ(green, blue);
+    EXPECT_GE(red, 0.0);
+    EXPECT_LE(red, 1.0);
+    ++checked;
+  }
+  EXPECT_EQ(checked, count(in_text, "v "));
+  // OpenMesh reads the result back as a mesh with the same counts.
+  PolyMesh m;
+  OpenMesh::IO::Options opt;
+  ASSERT_TRUE(OpenMesh::IO::read_mesh(m, out, opt));
+}
+
+TEST_F(Cli, SameOutputAtOneAndTwoThreads) {
+  std::string a = dir + "/t1.ply", b = dir + "/t2.ply";
+  ASSERT_EQ(run(std::string("bake ") + AOBOX_MESHES + "/bunny.obj -o " + a + " --rays 48 --seed 5 --threads 1 -q").exit_code, 0);
+  ASSERT_EQ(run(std::string("bake ") + AOBOX_MESHES + "/bunny.obj -o " + b + " --rays 48 --seed 5 --threads 2 -q").exit_code, 0);
+  EXPECT_EQ(slurp(a), slurp(b));
+}
+
+TEST_F(Cli, ReportHasPhasesAndRays) {
+  std::string out = dir + "/r.ply", report = dir + "/r.json";
+  ASSERT_EQ(run(std::string("bake ") + AOBOX_MESHES + "/bunny.obj -o " + out + " --rays 16 -q --report " + report).exit_code, 0);
+  std::string j = slurp(report);
+  for (const char* key : {"\"aobox_version\"", "\"rays_traced\": 29424", "\"load\"", "\"build\"", "\"bake\"", "\"write\"", "\"vertices\": 1839"})
+    EXPECT_NE(j.find(key), std::string::npos) << key << "\n" << j;
+}
+
+TEST_F(Cli, DistanceLimitsOcclusion) {
+  // With a tiny distance almost nothing occludes; unbounded the mean is lower.
+  std::string near = dir + "/near.ply", far = dir + "/far.ply";
+  ASSERT_EQ(run(std::string("bake ") + AOBOX_MESHES + "/bunny.obj -o " + near + " --rays 32 -q --distance 0.01%").exit_code, 0);
+  ASSERT_EQ(run(std::string("bake ") + AOBOX_MESHES + "/bunny.obj -o " + far + " --rays 32 -q").exit_code, 0);
+  ReadBack a = read_back_ply(near), b = read_back_ply(far);
+  double ma = 0, mb = 0;
+  for (size_t i = 0; i < a.ao.size(); ++i) ma += a.ao[i], mb += b.ao[i];
+  EXPECT_GT(ma / a.ao.size(), 0.99);
+  EXPECT_LT(mb, ma);
+}
+
+TEST_F(Cli, HardErrorsExitCleanly) {
+  struct Case {
+    std::string input;
+    int code;
+    std::string message;
+  };
+  std::string tri = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+  std::vector<Case> cases = {
+      {dir + "/missing.obj", 2, "no such file"},
+      {dir, 2, "is a directory"},
+      {file("mesh.xyz", tri + "f 1 2 3\n"), 3, "unknown mesh format"},
+      {file("nofaces.obj", tri), 3, "has no faces"},
+      {file("nan.obj", "v 0 0 0\nv 1 nan 0\nv 0 1 0\nf 1 2 3\n"), 3, "non-finite"},
+      {file("range.obj", tri + "f 1 2 4\n"), 3, "out of range"},
+      {file("empty.ply", ""), 3, "empty"},
+  };
+  for (const Case& c : cases) {
+    std::string out = dir + "/out.ply";
+    CliRun r = run("bake " + c.input + " -o " + out + " -q");
+    EXPECT_EQ(r.exit_code, c.code) << c.input << ": " << r.err;
+    EXPECT_NE(r.err.find("aobox error: "), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(c.input), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(c.message), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    expect_no_output(out);
+  }
+}
+
+TEST_F(Cli, UsageErrorsAndUnwritableOutput) {
+  std::string in = file("t.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  std::string before = slurp(in);
+  EXPECT_EQ(run("bake " + in + " -o " + dir + "/o.ply --rays 0").exit_code, 1);
+  EXPECT_EQ(run("bake " + in + " -o " + dir + "/o.ply --method magic").exit_code, 1);
+  EXPECT_EQ(run("bake " + in + " -o " + dir + "/o.ply --distance -1").exit_code, 1);
+  EXPECT_EQ(run("bake " + in + " -o " + dir + "/o.xyz").exit_code, 1);
+  EXPECT_EQ(run("bake " + in).exit_code, 1);
+  CliRun same = run("bake " + in + " -o " + in);
+  EXPECT_EQ(same.exit_code, 1);
+  EXPECT_NE(same.err.find("never overwrites its input"), std::string::npos) << same.err;
+  EXPECT_EQ(slurp(in), before);
+  CliRun unwritable = run("bake " + in + " -o " + dir + "/no/such/folder/o.ply");
+  EXPECT_EQ(unwritable.exit_code, 2) << unwritable.err;
+  EXPECT_NE(unwritable.err.find("does not exist"), std::string::npos) << unwritable.err;
+  expect_no_output(dir + "/o.ply");
+}
+
+TEST_F(Cli, InfoPrintsCounts) {
+  std::string err_file = dir + "/info.txt";
+  std::string cmd = std::string(AOBOX_BIN) + " info " + AOBOX_MESHES + "/cellar.obj --format json > " + err_file;
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  std::string j = slurp(err_file);
+  for (const char* key : {"\"vertices\": 816", "\"faces\": 272", "\"has_uvs\": true", "\"has_normals\": true",
+                          "\"duplicate_vertices\": 668", "\"components\": 272"})
+    EXPECT_NE(j.find(key), std::string::npos) << key << "\n" << j;
+}

@@ -1,0 +1,147 @@
+// Reading meshes in every format, the checks, and the hard errors.
+#include <gtest/gtest.h>
+
+#include "core/error.h"
+#include "mesh/mesh_check.h"
+#include "mesh/mesh_io.h"
+#include "scenes.h"
+
+using namespace aobox;
+
+namespace {
+
+const char* kTetraObj =
+    "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\n"
+    "f 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 4\n";
+
+ErrorCode read_error(const std::string& path, std::string* message = nullptr) {
+  try {
+    read_mesh(path);
+  } catch (const Error& e) {
+    if (message) *message = e.what();
+    return e.code();
+  }
+  ADD_FAILURE() << path << " was read without error";
+  return ErrorCode::internal;
+}
+
+class MeshIo : public ::testing::Test {
+ protected:
+  std::string dir = test::temp_dir("mesh");
+  std::string file(const std::string& name, const std::string& text) {
+    std::string p = dir + "/" + name;
+    test::write_text(p, text);
+    return p;
+  }
+};
+
+}  // namespace
+
+TEST_F(MeshIo, ReadsAllFormatsAlike) {
+  std::string ply_ascii =
+      "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+      "element face 4\nproperty list uchar int vertex_indices\nend_header\n"
+      "0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 1 2 3\n3 2 0 3\n";
+  std::string off = "OFF\n4 4 6\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 1 2 3\n3 2 0 3\n";
+  std::string stl =
+      "solid t\n"
+      "facet normal 0 0 -1\nouter loop\nvertex 0 0 0\nvertex 0 1 0\nvertex 1 0 0\nendloop\nendfacet\n"
+      "facet normal 0 -1 0\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 0 1\nendloop\nendfacet\n"
+      "facet normal 1 1 1\nouter loop\nvertex 1 0 0\nvertex 0 1 0\nvertex 0 0 1\nendloop\nendfacet\n"
+      "facet normal -1 0 0\nouter loop\nvertex 0 1 0\nvertex 0 0 0\nvertex 0 0 1\nendloop\nendfacet\n"
+      "endsolid t\n";
+  for (const auto& [name, text] : std::vector<std::pair<std::string, std::string>>{
+           {"t.obj", kTetraObj}, {"t.ply", ply_ascii}, {"t.off", off}, {"t.stl", stl}}) {
+    Mesh m = read_mesh(file(name, text));
+    MeshCheck c = check_mesh(m);
+    EXPECT_EQ(c.vertices, 4u) << name;
+    EXPECT_EQ(c.faces, 4u) << name;
+    EXPECT_EQ(c.components, 1u) << name;
+    EXPECT_EQ(c.boundary_edges, 0u) << name;
+    EXPECT_EQ(c.warning_count(), 0u) << name;
+    EXPECT_NEAR(c.bounds.diagonal(), std::sqrt(3.0), 1e-6) << name;
+  }
+}
+
+TEST_F(MeshIo, KeepsPolygonsAndTriangulatesForTracing) {
+  Mesh m = read_mesh(file("quad.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 2 0 0\nf 1 2 3 4\nf 2 5 3\n"));
+  EXPECT_EQ(m.face_count(), 2u);
+  EXPECT_EQ(m.face_size(0), 4u);
+  Triangulation t = triangulate(m);
+  EXPECT_EQ(t.triangles.size(), 3u);
+  EXPECT_EQ(t.source_face[1], 0u);
+  EXPECT_EQ(t.source_face[2], 1u);
+}
+
+TEST_F(MeshIo, ReadsNormalsAndTexcoords) {
+  Mesh m = read_mesh(file("n.obj",
+                          "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nvn 0 0 2\nvn 0 0 1\nvn 0 0 1\n"
+                          "f 1/1/1 2/2/2 3/3/3\n"));
+  ASSERT_TRUE(m.has_file_normals());
+  ASSERT_TRUE(m.has_texcoords());
+  std::vector<Vec3f> n = vertex_normals(m);
+  EXPECT_EQ(n[0], Vec3f(0, 0, 1));  // normalised
+  ASSERT_EQ(m.corner_texcoord.size(), 3u);
+  EXPECT_FLOAT_EQ(m.texcoords[size_t(m.corner_texcoord[1])].u, 1.0f);
+  EXPECT_FLOAT_EQ(m.texcoords[size_t(m.corner_texcoord[2])].v, 1.0f);
+}
+
+TEST_F(MeshIo, ComputesAngleWeightedNormals) {
+  Mesh m = test::box({0, 0, 0}, {1, 1, 1});
+  std::vector<Vec3f> n = vertex_normals(m);
+  // A cube corner's angle-weighted normal is the diagonal.
+  Vec3f expected = normalize_or_zero(Vec3f(-1, -1, -1));
+  EXPECT_NEAR(dot(n[0], expected), 1.0f, 1e-6f);
+}
+
+TEST_F(MeshIo, CountsWarnings) {
+  // Vertex 5 unreferenced; vertex 4 duplicates vertex 1; face 3 zero-area;
+  // edge 1-2 shared by three faces.
+  Mesh m = read_mesh(file("w.obj",
+                          "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nv 1 0 0\nv 5 5 5\nv 0 -1 0\n"
+                          "f 1 2 3\nf 2 3 4\nf 2 3 7\nf 1 2 5\n"));
+  MeshCheck c = check_mesh(m);
+  EXPECT_EQ(c.unreferenced_vertices, 1u);
+  EXPECT_EQ(c.duplicate_vertices, 1u);
+  EXPECT_EQ(c.degenerate_faces, 1u);
+  EXPECT_EQ(c.non_manifold_edges, 1u);
+  EXPECT_EQ(c.vertices_without_normal, 1u);  // vertex 5 touches only the zero-area face
+}
+
+TEST_F(MeshIo, VertexWithoutUsableNormalIsZeroNotNaN) {
+  // Only a zero-area face touches these vertices.
+  Mesh m = read_mesh(file("d.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n"));
+  std::vector<Vec3f> n = vertex_normals(m);
+  for (const Vec3f& v : n) EXPECT_EQ(v, Vec3f());
+  EXPECT_EQ(check_mesh(m).vertices_without_normal, 3u);
+}
+
+TEST_F(MeshIo, HardErrors) {
+  std::string msg;
+  EXPECT_EQ(read_error(dir + "/missing.obj", &msg), ErrorCode::io);
+  EXPECT_NE(msg.find("missing.obj"), std::string::npos);
+  EXPECT_EQ(read_error(dir, &msg), ErrorCode::io);
+  EXPECT_EQ(read_error(file("x.xyz", kTetraObj), &msg), ErrorCode::invalid_input);
+  EXPECT_NE(msg.find("unknown mesh format"), std::string::npos) << msg;
+  EXPECT_EQ(read_error(file("empty.obj", ""), &msg), ErrorCode::invalid_input);
+  EXPECT_EQ(read_error(file("nofaces.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n"), &msg), ErrorCode::invalid_input);
+  EXPECT_NE(msg.find("no faces"), std::string::npos) << msg;
+  EXPECT_EQ(read_error(file("nan.obj", "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n"), &msg), ErrorCode::invalid_input);
+  EXPECT_NE(msg.find("non-finite"), std::string::npos) << msg;
+  EXPECT_EQ(read_error(file("inf.ply",
+                            "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                            "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+                            "0 0 0\ninf 0 0\n0 1 0\n3 0 1 2\n"),
+                       &msg),
+            ErrorCode::invalid_input);
+  EXPECT_EQ(read_error(file("range.ply",
+                            "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                            "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+                            "0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n"),
+                       &msg),
+            ErrorCode::invalid_input);
+  EXPECT_NE(msg.find("out of range"), std::string::npos) << msg;
+  EXPECT_EQ(read_error(file("range.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 9\n"), &msg),
+            ErrorCode::invalid_input);
+  EXPECT_EQ(read_error(file("range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n"), &msg), ErrorCode::invalid_input);
+}
