@@ -27,8 +27,9 @@ class RayQuery {
   // occluded[i] = 1 when ray i hits any triangle (either side), else 0.
   virtual void occluded(const Ray* rays, size_t count, uint8_t* occluded) const = 0;
 
-  // t_hit[i] = distance along ray i to the nearest hit, +inf on a miss.
-  virtual void intersect(const Ray* rays, size_t count, float* t_hit) const = 0;
+  // t_hit[i] = distance along ray i to the nearest hit, +inf on a miss. When
+  // `triangle` is given, triangle[i] = index of the hit triangle (UINT32_MAX on a miss).
+  virtual void intersect(const Ray* rays, size_t count, float* t_hit, uint32_t* triangle = nullptr) const = 0;
 
   // Calls visit(triangle) for every triangle whose bounds touch `box` (a
   // superset: the caller does the exact test). Returning false stops early.

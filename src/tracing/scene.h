@@ -34,7 +34,7 @@ class TracedScene : public RayQuery {
   void set_trace_mode(TraceMode mode);
 
   void occluded(const Ray* rays, size_t count, uint8_t* occluded) const override;
-  void intersect(const Ray* rays, size_t count, float* t_hit) const override;
+  void intersect(const Ray* rays, size_t count, float* t_hit, uint32_t* triangle = nullptr) const override;
   void triangles_near(const Box3f& box, const std::function<bool(uint32_t)>& visit) const override;
 
  private:

@@ -197,7 +197,7 @@ void TracedScene::occluded(const Ray* rays, size_t count, uint8_t* occluded) con
   }
 }
 
-void TracedScene::intersect(const Ray* rays, size_t count, float* t_hit) const {
+void TracedScene::intersect(const Ray* rays, size_t count, float* t_hit, uint32_t* triangle) const {
   RTCIntersectContext context;
   init_context(context, true);
   alignas(64) RTCRayHit16 packet;
@@ -209,8 +209,11 @@ void TracedScene::intersect(const Ray* rays, size_t count, float* t_hit) const {
       packet.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
     }
     rtcIntersect16(valid, impl_->scene, &context, &packet);
-    for (int i = 0; i < n; ++i)
-      t_hit[begin + size_t(i)] = packet.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID ? packet.ray.tfar[i] : INFINITY;
+    for (int i = 0; i < n; ++i) {
+      bool hit = packet.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
+      t_hit[begin + size_t(i)] = hit ? packet.ray.tfar[i] : INFINITY;
+      if (triangle) triangle[begin + size_t(i)] = hit ? packet.hit.primID[i] : UINT32_MAX;
+    }
   }
 }
 
