@@ -102,7 +102,8 @@ struct TracedScene::Impl {
   std::vector<Vec3f> positions;  // local frame
   std::vector<float> padded_vertices;
   std::vector<std::array<uint32_t, 3>> triangles;
-  TraceMode mode = TraceMode::packet16;
+  // The fastest of the three on AO rays, at 1 and all threads (bench/aobox_bench, docs/performance.md).
+  TraceMode mode = TraceMode::stream;
 
   ~Impl() {
     if (scene) rtcReleaseScene(scene);
