@@ -2,6 +2,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "mesh/mesh.h"
 
@@ -12,6 +13,12 @@ namespace aobox {
 // coordinates, face indices out of range, faces with fewer than 3 vertices).
 // Never modifies the file.
 Mesh read_mesh(const std::string& path);
+
+// read_mesh, and from a PLY file the per-vertex scalar property `property`
+// (any numeric PLY type, converted to float) into `values`, one per vertex.
+// `values` is left empty when the file is not PLY or has no such property.
+// Throws as read_mesh, and invalid_input when the property is a list.
+Mesh read_mesh_with_vertex_property(const std::string& path, const std::string& property, std::vector<float>& values);
 
 // Lower-case file suffix without the dot ("obj", "ply", ...), "" if none.
 std::string file_suffix(const std::string& path);

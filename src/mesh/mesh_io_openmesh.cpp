@@ -8,6 +8,7 @@
 
 #include <OpenMesh/Core/IO/IOManager.hh>
 #include <OpenMesh/Core/IO/importer/BaseImporter.hh>
+#include <OpenMesh/Core/Mesh/BaseKernel.hh>
 #include <OpenMesh/Core/System/omstream.hh>
 #include <algorithm>
 #include <cmath>
@@ -29,9 +30,27 @@ namespace OM = OpenMesh;
 // vertices must fail when the data runs out, not when memory does.
 constexpr size_t kMaxReserve = size_t(1) << 24;
 
+// OpenMesh's PLY reader stores custom properties (Options::Custom) in the
+// importer's kernel, indexed by vertex and face handle. This bare kernel only
+// holds those properties, grown as the importer adds elements.
+class PropertyKernel final : public OM::BaseKernel {
+ public:
+  size_t n_vertices() const override { return vertices_; }
+  size_t n_faces() const override { return faces_; }
+  void add_vertex() { vprops_resize(++vertices_); }
+  void add_face() { fprops_resize(++faces_); }
+
+ private:
+  size_t vertices_ = 0, faces_ = 0;
+};
+
 class MeshImporter final : public OM::IO::BaseImporter {
  public:
   explicit MeshImporter(Mesh& mesh) : mesh_(mesh) {}
+
+  // Keep the file's custom properties (read with Options::Custom) in `kernel`.
+  void keep_custom_properties(PropertyKernel* kernel) { kernel_ = kernel; }
+  OM::BaseKernel* kernel() override { return kernel_; }
 
   std::string first_problem;  // the first structural problem found while reading
   std::vector<Vec2f> vertex_texcoords;
@@ -60,6 +79,7 @@ class MeshImporter final : public OM::IO::BaseImporter {
       scratch_.push_back(uint32_t(vh.idx()));
     }
     mesh_.add_face(scratch_);
+    if (kernel_) kernel_->add_face();
     if (!mesh_.corner_texcoord.empty()) mesh_.corner_texcoord.resize(mesh_.corner_count(), -1);
     return OM::FaceHandle(int(face));
   }
@@ -149,6 +169,7 @@ class MeshImporter final : public OM::IO::BaseImporter {
  private:
   OM::VertexHandle push_vertex(const Vec3d& p) {
     mesh_.positions.push_back(p);
+    if (kernel_) kernel_->add_vertex();
     if (!mesh_.file_normals.empty()) mesh_.file_normals.resize(mesh_.vertex_count());
     return OM::VertexHandle(int(mesh_.vertex_count() - 1));
   }
@@ -171,6 +192,7 @@ class MeshImporter final : public OM::IO::BaseImporter {
   }
 
   Mesh& mesh_;
+  PropertyKernel* kernel_ = nullptr;
   std::vector<uint32_t> scratch_;
   std::unordered_map<uint64_t, int32_t> texcoord_lookup_;
 };
@@ -228,6 +250,35 @@ std::string find_bad_obj_vertex_line(const std::string& path) {
   return {};
 }
 
+// Copies the per-vertex property `name` of type T into `values`; false when
+// the kernel has no such property of that type.
+template <typename T>
+bool copy_vertex_property(PropertyKernel& kernel, const std::string& name, std::vector<float>& values) {
+  OM::VPropHandleT<T> handle;
+  if (!kernel.get_property_handle(handle, name)) return false;
+  const auto& property = kernel.property(handle);
+  values.resize(kernel.n_vertices());
+  for (size_t v = 0; v < values.size(); ++v) values[v] = float(property[v]);
+  return true;
+}
+
+// The per-vertex scalar property `name` (any numeric PLY type) as floats;
+// `values` stays empty when there is none. Throws when it is a list.
+void extract_vertex_property(PropertyKernel& kernel, const std::string& path, const std::string& name,
+                             std::vector<float>& values) {
+  values.clear();
+  if (copy_vertex_property<float>(kernel, name, values) || copy_vertex_property<double>(kernel, name, values) ||
+      copy_vertex_property<unsigned char>(kernel, name, values) ||
+      copy_vertex_property<signed char>(kernel, name, values) || copy_vertex_property<short>(kernel, name, values) ||
+      copy_vertex_property<unsigned short>(kernel, name, values) || copy_vertex_property<int>(kernel, name, values) ||
+      copy_vertex_property<unsigned int>(kernel, name, values))
+    return;
+  for (auto it = kernel.vprops_begin(); it != kernel.vprops_end(); ++it)
+    if (*it && (*it)->name() == name)
+      throw file_error(ErrorCode::invalid_input, path,
+                       "vertex property '" + name + "' is a list; one number per vertex expected");
+}
+
 }  // namespace
 
 std::string file_suffix(const std::string& path) {
@@ -239,7 +290,10 @@ std::string file_suffix(const std::string& path) {
   return s;
 }
 
-Mesh read_mesh(const std::string& path) {
+namespace {
+// read_mesh, and the named per-vertex PLY property when `vertex_property` is set.
+Mesh read_mesh_impl(const std::string& path, const std::string* vertex_property, std::vector<float>* values) {
+  if (values) values->clear();
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0) throw file_error(ErrorCode::io, path, "no such file");
   if (S_ISDIR(st.st_mode)) throw file_error(ErrorCode::io, path, "is a directory, not a mesh file");
@@ -261,6 +315,12 @@ Mesh read_mesh(const std::string& path) {
   options += OM::IO::Options::VertexNormal;
   options += OM::IO::Options::VertexTexCoord;
   options += OM::IO::Options::FaceTexCoord;
+  PropertyKernel custom_properties;
+  bool want_property = vertex_property && values && suffix == "ply";
+  if (want_property) {
+    importer.keep_custom_properties(&custom_properties);
+    options += OM::IO::Options::Custom;
+  }
 
   bool ok = false;
   std::string reason;
@@ -304,7 +364,15 @@ Mesh read_mesh(const std::string& path) {
       mesh.corner_texcoord[c] = importer.vertex_has_texcoord[v] ? int32_t(v) : -1;
     }
   }
+  if (want_property) extract_vertex_property(custom_properties, path, *vertex_property, *values);
   return mesh;
+}
+}  // namespace
+
+Mesh read_mesh(const std::string& path) { return read_mesh_impl(path, nullptr, nullptr); }
+
+Mesh read_mesh_with_vertex_property(const std::string& path, const std::string& property, std::vector<float>& values) {
+  return read_mesh_impl(path, &property, &values);
 }
 
 }  // namespace aobox

@@ -42,13 +42,15 @@ void write_ply(std::FILE* f, const Mesh& mesh, const std::vector<Vec3f>& normals
     const Vec3d& p = mesh.positions[v];
     const Vec3f& n = normals[v];
     unsigned char g = accessibility_to_byte(ao[v]);
+    std::array<unsigned char, 3> c =
+        options.vertex_colours.empty() ? std::array<unsigned char, 3>{g, g, g} : options.vertex_colours[v];
     if (options.ascii) {
       std::fprintf(f, "%.9g %.9g %.9g %.7g %.7g %.7g %.7g %u %u %u\n", float(p.x), float(p.y), float(p.z), n.x, n.y,
-                   n.z, ao[v], g, g, g);
+                   n.z, ao[v], c[0], c[1], c[2]);
     } else {
       put(f, float(p.x)), put(f, float(p.y)), put(f, float(p.z));
       put(f, n.x), put(f, n.y), put(f, n.z), put(f, ao[v]);
-      put(f, g), put(f, g), put(f, g);
+      put(f, c[0]), put(f, c[1]), put(f, c[2]);
     }
   }
   for (size_t face = 0; face < mesh.face_count(); ++face) {
@@ -71,7 +73,12 @@ void write_obj(std::FILE* f, const Mesh& mesh, const std::vector<Vec3f>& normals
   for (size_t v = 0; v < mesh.vertex_count(); ++v) {
     const Vec3d& p = mesh.positions[v];
     float g = std::fmin(1.0f, std::fmax(0.0f, ao[v]));
-    std::fprintf(f, "v %.17g %.17g %.17g %.6f %.6f %.6f\n", p.x, p.y, p.z, g, g, g);
+    if (options.vertex_colours.empty()) {
+      std::fprintf(f, "v %.17g %.17g %.17g %.6f %.6f %.6f\n", p.x, p.y, p.z, g, g, g);
+    } else {
+      const auto& c = options.vertex_colours[v];
+      std::fprintf(f, "v %.17g %.17g %.17g %.6f %.6f %.6f\n", p.x, p.y, p.z, c[0] / 255.0, c[1] / 255.0, c[2] / 255.0);
+    }
   }
   for (const Vec2f& t : mesh.texcoords) std::fprintf(f, "vt %.9g %.9g\n", t.u, t.v);
   for (const Vec3f& n : normals) std::fprintf(f, "vn %.7g %.7g %.7g\n", n.x, n.y, n.z);
@@ -105,6 +112,8 @@ void write_baked_mesh(const std::string& path, const Mesh& mesh, const std::vect
     throw file_error(ErrorCode::usage, path, "unknown output format (aobox writes .ply and .obj meshes)");
   if (normals.size() != mesh.vertex_count() || accessibility.size() != mesh.vertex_count())
     throw Error(ErrorCode::internal, "write_baked_mesh: one normal and one value per vertex expected");
+  if (!options.vertex_colours.empty() && options.vertex_colours.size() != mesh.vertex_count())
+    throw Error(ErrorCode::internal, "write_baked_mesh: one colour per vertex expected");
   AtomicOutputFile out(path);
   {
     FilePtr f(std::fopen(out.temp_path().c_str(), options.ascii || suffix == "obj" ? "w" : "wb"));

@@ -7,6 +7,7 @@
 // AtomicOutputFile.
 #pragma once
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -17,6 +18,9 @@ namespace aobox {
 struct MeshWriteOptions {
   bool ascii = false;      // PLY only: ascii instead of binary little-endian
   std::string comment;     // one line written into the header
+  // One sRGB colour per vertex written instead of the grey of the value
+  // (heatmaps); empty = grey.
+  std::vector<std::array<unsigned char, 3>> vertex_colours;
 };
 
 // Format by the suffix of `path` (.ply or .obj). Throws aobox::Error.

@@ -3,6 +3,7 @@
 // the world origin.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -17,6 +18,15 @@ struct SceneFrame {
   float radius = 1.0f;  // half the bounds diagonal, > 0
   Vec3f to_local(const Vec3d& p) const { return Vec3f(p - origin); }
   Vec3d to_world(const Vec3f& p) const { return Vec3d(p) + origin; }
+};
+
+// The nearest hit of a ray: its distance and where on which triangle. The
+// hit point is (1-u-v)*p0 + u*p1 + v*p2 of the triangle's vertices in order.
+struct RayHit {
+  float t = INFINITY;              // distance in units of |direction|, +inf on a miss
+  uint32_t triangle = UINT32_MAX;  // index into triangles(), UINT32_MAX on a miss
+  float u = 0, v = 0;              // barycentric coordinates of p1 and p2
+  bool hit() const { return triangle != UINT32_MAX; }
 };
 
 // How occlusion batches are handed to Embree; the benchmark compares them.
@@ -35,6 +45,9 @@ class TracedScene : public RayQuery {
 
   void occluded(const Ray* rays, size_t count, uint8_t* occluded) const override;
   void intersect(const Ray* rays, size_t count, float* t_hit, uint32_t* triangle = nullptr) const override;
+  // As intersect, with the barycentrics of each nearest hit too (primary rays
+  // of previews). Safe to call from many threads at once.
+  void intersect_hits(const Ray* rays, size_t count, RayHit* hits) const;
   void triangles_near(const Box3f& box, const std::function<bool(uint32_t)>& visit) const override;
 
  private:

@@ -218,6 +218,30 @@ void TracedScene::intersect(const Ray* rays, size_t count, float* t_hit, uint32_
   }
 }
 
+void TracedScene::intersect_hits(const Ray* rays, size_t count, RayHit* hits) const {
+  RTCIntersectContext context;
+  init_context(context, true);
+  alignas(64) RTCRayHit16 packet;
+  alignas(64) int valid[kPacket];
+  for (size_t begin = 0; begin < count; begin += kPacket) {
+    int n = fill_packet(rays + begin, count - begin, packet.ray, valid);
+    for (size_t i = 0; i < kPacket; ++i) {
+      packet.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+      packet.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+    }
+    rtcIntersect16(valid, impl_->scene, &context, &packet);
+    for (int i = 0; i < n; ++i) {
+      RayHit& h = hits[begin + size_t(i)];
+      h = RayHit();
+      if (packet.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) continue;
+      h.t = packet.ray.tfar[i];
+      h.triangle = packet.hit.primID[i];
+      h.u = packet.hit.u[i];
+      h.v = packet.hit.v[i];
+    }
+  }
+}
+
 void TracedScene::triangles_near(const Box3f& box, const std::function<bool(uint32_t)>& visit) const {
   if (box.empty()) return;
   PointQueryState state{&box, &impl_->positions, &impl_->triangles, &visit};

@@ -1,0 +1,88 @@
+#include "metrics/baked_values.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include "core/error.h"
+#include "mesh/mesh_io.h"
+
+namespace aobox {
+
+namespace {
+
+// The value of every `v` line of an OBJ: its fourth number (r of
+// `v x y z r g b`). OpenMesh's OBJ reader hands vertex colours only for
+// vertices that faces use, so the lines are read here, in file order, which is
+// the order read_mesh numbers vertices in.
+std::vector<float> read_obj_vertex_red(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw file_error(ErrorCode::io, path, "cannot be opened for reading");
+  std::vector<float> red;
+  std::string line;
+  size_t number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    if (line.size() < 2 || line[0] != 'v' || (line[1] != ' ' && line[1] != '\t')) continue;
+    std::istringstream fields(line.substr(2));
+    std::string token;
+    std::vector<double> numbers;
+    while (numbers.size() < 6 && fields >> token) {
+      char* end = nullptr;
+      double value = std::strtod(token.c_str(), &end);
+      if (end != token.c_str() + token.size()) break;
+      numbers.push_back(value);
+    }
+    if (numbers.size() < 6)
+      throw file_error(ErrorCode::invalid_input, path,
+                       "line " + std::to_string(number) + ": vertex " + std::to_string(red.size()) +
+                           " has no colour ('v x y z r g b' expected, r = accessibility); not a bake?");
+    red.push_back(float(numbers[3]));
+  }
+  return red;
+}
+
+}  // namespace
+
+BakedMesh read_baked_accessibility(const std::string& path) {
+  std::string suffix = file_suffix(path);
+  if (suffix != "ply" && suffix != "obj")
+    throw file_error(ErrorCode::usage, path, "not a baked mesh (aobox reads values back from .ply and .obj)");
+  BakedMesh baked;
+  if (suffix == "ply") {
+    baked.mesh = read_mesh_with_vertex_property(path, "ao", baked.accessibility);
+    if (baked.accessibility.empty())
+      throw file_error(ErrorCode::invalid_input, path,
+                       "has no per-vertex 'ao' property; not a bake written by 'aobox bake'?");
+  } else {
+    baked.mesh = read_mesh(path);
+    baked.accessibility = read_obj_vertex_red(path);
+  }
+  if (baked.accessibility.size() != baked.mesh.vertex_count())
+    throw file_error(ErrorCode::invalid_input, path,
+                     std::to_string(baked.accessibility.size()) + " values for " +
+                         std::to_string(baked.mesh.vertex_count()) + " vertices");
+  for (size_t v = 0; v < baked.accessibility.size(); ++v)
+    if (!std::isfinite(baked.accessibility[v]))
+      throw file_error(ErrorCode::invalid_input, path,
+                       "vertex " + std::to_string(v) + " has a non-finite value (NaN or Inf)");
+  return baked;
+}
+
+void require_same_vertex_count(const std::string& path_a, const Mesh& a, const std::string& path_b, const Mesh& b) {
+  if (a.vertex_count() == b.vertex_count()) return;
+  throw Error(ErrorCode::invalid_input, path_a + " has " + std::to_string(a.vertex_count()) + " vertices but " +
+                                            path_b + " has " + std::to_string(b.vertex_count()) +
+                                            ": not bakes of the same mesh");
+}
+
+double max_vertex_distance(const Mesh& a, const Mesh& b) {
+  double worst = 0;
+  size_t n = std::min(a.vertex_count(), b.vertex_count());
+  for (size_t v = 0; v < n; ++v) worst = std::fmax(worst, length(a.positions[v] - b.positions[v]));
+  return worst;
+}
+
+}  // namespace aobox
