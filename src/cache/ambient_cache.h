@@ -1,0 +1,70 @@
+// The ambient-box cache: the method of "Fast Approximate Ambient Occlusion"
+// (G. Cadet, B. Lecussan, Supaero / HPC-SA, poster), adapted to meshes as
+// described in docs/cache.md and ../shared/METHOD.md.
+//
+// Accessibility is split by distance. The far field is shared: small cube-map
+// occlusion buffers at the corners of adaptive octree boxes ("ambient
+// boxes"), whose rays start rho box sizes away from the corner so that they
+// never see a point's own surroundings, computed lazily (only the cells some
+// point's hemisphere needs, only at corners some point uses) and blended over
+// the mesh neighbourhood with a partition of unity. The near field is each
+// point's own: empty when the box visibility test finds nothing above the
+// point's horizon within the near radius (the common case, free), otherwise
+// short rays through the point's own direction cells.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "core/progress.h"
+#include "points/sample_points.h"
+#include "tracing/scene.h"
+
+namespace aobox {
+
+struct CacheOptions {
+  float box_size = 8.0f;        // k: largest box edge in local point spacings, clamped to [4, 32]
+  int buffer_resolution = 8;    // R: cells per cube face edge (6 R^2 cells a buffer)
+  float near_factor = 2.0f;     // rho: buffer rays start rho box sizes from their corner
+  float refine_tolerance = 0.05f;  // "more than one surface": geometry above a point's plane by this x box size
+  float horizon_degrees = 3.0f; // near-field geometry lower than this elevation is ignored (<= sin^2 = 0.3% error)
+  uint32_t fallback_rays = 256; // Monte Carlo rays for points no corner serves
+  bool near_refine = true;      // refine near-field blocks of 2 x 2 cells that a coarse ray hits
+  uint64_t seed = 0;
+  float max_distance = INFINITY;  // D in scene units
+};
+
+// Presets from fast to accurate (measured in docs/cache.md). Throws on an unknown name.
+CacheOptions cache_preset(const std::string& quality);
+
+struct CacheStats {
+  std::vector<uint64_t> boxes_per_depth;  // leaves at each octree depth
+  uint64_t boxes = 0;
+  uint64_t buffers = 0;                   // buffers created (corners some point uses)
+  uint64_t cells_traced = 0;              // buffer cells traced
+  uint64_t cells_possible = 0;            // buffers x 6 R^2: what an eager cache would trace
+  uint64_t rays_buffer = 0;               // = cells_traced
+  uint64_t rays_near = 0;                 // points' own short near-field rays
+  uint64_t rays_segment = 0;              // point -> corner usability tests
+  uint64_t rays_fallback = 0;             // Monte Carlo rays of fallback points
+  uint64_t points = 0;
+  uint64_t points_near_empty = 0;         // near field empty by the box test: no near rays
+  uint64_t points_fallback = 0;           // no usable corner: traced directly
+  uint64_t points_without_normal = 0;     // baked over the sphere by Monte Carlo
+  uint64_t box_tests = 0;                 // box visibility tests run (refinement + near field)
+  uint64_t buffers_inside = 0;            // buffers rejected as inside a closed solid
+  uint32_t max_depth = 0;
+  double seconds_octree = 0, seconds_gather = 0, seconds_near = 0, seconds_buffers = 0, seconds_evaluate = 0,
+         seconds_fallback = 0;
+
+  uint64_t rays_total() const { return rays_buffer + rays_near + rays_segment + rays_fallback; }
+  std::map<std::string, double> as_map() const;
+};
+
+// Bakes every point. Deterministic for a given seed at any thread count.
+std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& points, const CacheOptions& options,
+                              const ProgressCallback& progress = {}, CacheStats* stats = nullptr);
+
+}  // namespace aobox

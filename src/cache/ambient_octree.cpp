@@ -1,0 +1,163 @@
+#include "cache/ambient_octree.h"
+
+#include <tbb/parallel_sort.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+
+#include "core/parallel.h"
+
+namespace aobox {
+
+namespace {
+
+constexpr int kBits = AmbientOctree::kMaxDepth;
+constexpr uint32_t kLattice = 1u << kBits;
+
+uint64_t spread3(uint32_t v) {
+  uint64_t x = v & 0x1fffff;
+  x = (x | x << 32) & 0x1f00000000ffffull;
+  x = (x | x << 16) & 0x1f0000ff0000ffull;
+  x = (x | x << 8) & 0x100f00f00f00f00full;
+  x = (x | x << 4) & 0x10c30c30c30c30c3ull;
+  x = (x | x << 2) & 0x1249249249249249ull;
+  return x;
+}
+
+// Representative points of a node for the multi-surface test: a few spread
+// over its Morton-ordered range (testing every point would cost as much as
+// the bake).
+constexpr uint32_t kRepresentatives = 4;
+
+}  // namespace
+
+AmbientOctree::AmbientOctree(const SamplePoints& points, const TriangleBvh& bvh, const OctreeOptions& options) {
+  const float k = std::clamp(options.box_size, 4.0f, 32.0f);
+  point_leaf_.assign(points.size(), UINT32_MAX);
+
+  std::vector<uint32_t> active;
+  Box3f bounds;
+  float min_spacing = INFINITY;
+  for (size_t i = 0; i < points.size(); ++i) {
+    if (points.normal[i] == Vec3f()) continue;
+    active.push_back(uint32_t(i));
+    bounds.extend(points.position[i]);
+    if (points.spacing[i] > 0) min_spacing = std::fmin(min_spacing, points.spacing[i]);
+  }
+  if (active.empty()) return;
+  float extent = max_component(bounds.extent());
+  if (!std::isfinite(min_spacing)) min_spacing = std::fmax(extent, 1e-30f);
+  // A margin so no point sits on the root's upper faces.
+  root_size_ = std::fmax(extent * 1.001f, 1e-30f) + 1e-6f * std::fmax(extent, 1e-30f);
+  Vec3f centre = bounds.center();
+  root_lo_ = centre - Vec3f(0.5f * root_size_, 0.5f * root_size_, 0.5f * root_size_);
+
+  // Morton-sort the points; every node is then a contiguous range.
+  std::vector<std::pair<uint64_t, uint32_t>> keyed(active.size());
+  float to_lattice = float(kLattice) / root_size_;
+  parallel_for(active.size(), 4096, [&](size_t b, size_t e) {
+    for (size_t i = b; i < e; ++i) {
+      Vec3f q = (points.position[active[i]] - root_lo_) * to_lattice;
+      uint32_t x = uint32_t(std::clamp(q.x, 0.0f, float(kLattice - 1)));
+      uint32_t y = uint32_t(std::clamp(q.y, 0.0f, float(kLattice - 1)));
+      uint32_t z = uint32_t(std::clamp(q.z, 0.0f, float(kLattice - 1)));
+      keyed[i] = {spread3(x) | spread3(y) << 1 | spread3(z) << 2, active[i]};
+    }
+  });
+  tbb::parallel_sort(keyed.begin(), keyed.end());
+
+  // Per point: the largest box it allows (k h) and the smallest it still
+  // refines for a second surface (h). A point with no spacing (isolated
+  // vertex) imposes nothing.
+  auto s_max = [&](uint32_t p) { return points.spacing[p] > 0 ? k * points.spacing[p] : INFINITY; };
+  auto s_min = [&](uint32_t p) { return points.spacing[p] > 0 ? points.spacing[p] : min_spacing; };
+
+  struct Node {
+    uint32_t begin, end, x, y, z, depth;
+  };
+  std::vector<Node> level{{0, uint32_t(keyed.size()), 0, 0, 0, 0}};
+  std::atomic<uint64_t> tests{0};
+  while (!level.empty()) {
+    std::vector<std::vector<Node>> children(level.size());
+    std::vector<uint8_t> is_leaf(level.size(), 0);
+    parallel_for(level.size(), 1, [&](size_t b, size_t e) {
+      for (size_t ni = b; ni < e; ++ni) {
+        const Node& node = level[ni];
+        float size = root_size_ / float(1u << node.depth);
+        bool refine = false;
+        if (node.depth < uint32_t(kMaxDepth)) {
+          float largest = INFINITY, smallest = INFINITY;
+          for (uint32_t i = node.begin; i < node.end; ++i) {
+            largest = std::fmin(largest, s_max(keyed[i].second));
+            smallest = std::fmin(smallest, s_min(keyed[i].second));
+          }
+          refine = size > largest;
+          if (!refine && size > smallest) {
+            Box3f box{root_lo_ + Vec3f(float(node.x), float(node.y), float(node.z)) * size,
+                      root_lo_ + Vec3f(float(node.x + 1), float(node.y + 1), float(node.z + 1)) * size};
+            Box3f grown{box.lo - Vec3f(0.5f * size, 0.5f * size, 0.5f * size),
+                        box.hi + Vec3f(0.5f * size, 0.5f * size, 0.5f * size)};
+            uint32_t count = node.end - node.begin;
+            uint32_t reps = std::min(count, kRepresentatives);
+            for (uint32_t r = 0; r < reps && !refine; ++r) {
+              uint32_t p = keyed[node.begin + (uint64_t(count) * r) / reps + (count / reps) / 2].second;
+              refine = bvh.any_in_box_front(grown, points.position[p], points.normal[p],
+                                            options.refine_tolerance * size);
+              tests.fetch_add(1, std::memory_order_relaxed);
+            }
+          }
+        }
+        if (!refine) {
+          is_leaf[ni] = 1;
+          continue;
+        }
+        // Children: split the range by the next three Morton bits.
+        int shift = 3 * (kBits - 1 - int(node.depth));
+        uint32_t i = node.begin;
+        while (i < node.end) {
+          uint32_t octant = uint32_t((keyed[i].first >> shift) & 7u);
+          uint32_t j = i;
+          while (j < node.end && uint32_t((keyed[j].first >> shift) & 7u) == octant) ++j;
+          children[ni].push_back({i, j, 2 * node.x + (octant & 1u), 2 * node.y + ((octant >> 1) & 1u),
+                                  2 * node.z + ((octant >> 2) & 1u), node.depth + 1});
+          i = j;
+        }
+      }
+    });
+    std::vector<Node> next;
+    for (size_t ni = 0; ni < level.size(); ++ni) {
+      if (is_leaf[ni]) {
+        const Node& node = level[ni];
+        uint32_t leaf = uint32_t(leaves_.size());
+        leaves_.push_back({node.x, node.y, node.z, node.depth});
+        for (uint32_t i = node.begin; i < node.end; ++i) point_leaf_[keyed[i].second] = leaf;
+      }
+      next.insert(next.end(), children[ni].begin(), children[ni].end());
+    }
+    level.swap(next);
+  }
+  box_tests_ = tests.load();
+}
+
+Box3f AmbientOctree::leaf_box(const Leaf& leaf) const {
+  float size = leaf_size(leaf);
+  return {root_lo_ + Vec3f(float(leaf.x), float(leaf.y), float(leaf.z)) * size,
+          root_lo_ + Vec3f(float(leaf.x + 1), float(leaf.y + 1), float(leaf.z + 1)) * size};
+}
+
+uint64_t AmbientOctree::corner_key(const Leaf& leaf, int corner) const {
+  uint32_t shift = uint32_t(kBits) - leaf.depth;
+  uint64_t x = uint64_t(leaf.x + (corner & 1)) << shift;
+  uint64_t y = uint64_t(leaf.y + ((corner >> 1) & 1)) << shift;
+  uint64_t z = uint64_t(leaf.z + ((corner >> 2) & 1)) << shift;
+  return x | y << 21 | z << 42;  // each coordinate <= 2^20 fits in 21 bits
+}
+
+Vec3f AmbientOctree::corner_position(uint64_t key) const {
+  const uint64_t mask = (uint64_t(1) << 21) - 1;
+  float unit = root_size_ / float(kLattice);
+  return root_lo_ + Vec3f(float(key & mask), float((key >> 21) & mask), float((key >> 42) & mask)) * unit;
+}
+
+}  // namespace aobox

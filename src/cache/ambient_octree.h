@@ -1,0 +1,53 @@
+// The adaptive octree whose leaves are the points' ambient boxes.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "cache/triangle_bvh.h"
+#include "core/vec.h"
+#include "points/sample_points.h"
+
+namespace aobox {
+
+struct OctreeOptions {
+  float box_size = 8.0f;          // k: refine while the edge > k x local spacing
+  float refine_tolerance = 0.05f;  // multi-surface test tolerance, x box size
+};
+
+class AmbientOctree {
+ public:
+  static constexpr int kMaxDepth = 20;  // corner keys use 21 bits an axis
+
+  struct Leaf {
+    uint32_t x, y, z;  // integer cell coordinates at `depth`
+    uint32_t depth;
+  };
+
+  // Builds the octree over the points that have a normal. Refines a node that
+  // holds points while (a) its edge exceeds min(k h) of its points, or (b) it
+  // holds more than one surface (some of its points sees, in the node grown by
+  // half its size, geometry more than tolerance x size above its tangent
+  // plane) and its edge still exceeds the points' spacing. Nodes without
+  // points are never created.
+  AmbientOctree(const SamplePoints& points, const TriangleBvh& bvh, const OctreeOptions& options);
+
+  const std::vector<Leaf>& leaves() const { return leaves_; }
+  uint32_t leaf_of(size_t point) const { return point_leaf_[point]; }  // UINT32_MAX: no box (no normal)
+  float leaf_size(const Leaf& leaf) const { return root_size_ / float(1u << leaf.depth); }
+  Box3f leaf_box(const Leaf& leaf) const;
+  // Corner c (bit 0: +x, bit 1: +y, bit 2: +z) as a lattice key shared by all
+  // boxes that have that corner.
+  uint64_t corner_key(const Leaf& leaf, int corner) const;
+  Vec3f corner_position(uint64_t key) const;
+  uint64_t box_tests() const { return box_tests_; }
+
+ private:
+  Vec3f root_lo_;
+  float root_size_ = 1.0f;
+  std::vector<Leaf> leaves_;
+  std::vector<uint32_t> point_leaf_;
+  uint64_t box_tests_ = 0;
+};
+
+}  // namespace aobox

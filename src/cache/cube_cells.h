@@ -1,0 +1,47 @@
+// The cube-map direction cells shared by occlusion buffers and by each
+// point's near field: 6 faces x R x R cells, with each cell's exact solid
+// angle and vector form factor (the integral of w over the cell). Cube-map
+// cell edges are great-circle arcs, so both have closed forms.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "core/vec.h"
+
+namespace aobox {
+
+class CubeCells {
+ public:
+  explicit CubeCells(int resolution);  // R cells per face edge, 1..16
+
+  int resolution() const { return res_; }
+  int count() const { return 6 * res_ * res_; }
+  int words() const { return (count() + 63) / 64; }  // uint64 words of a cell bitmask
+
+  // Cell index = (face * R + j) * R + i.
+  const Vec3f& form_factor(int cell) const { return form_factor_[size_t(cell)]; }
+  float solid_angle(int cell) const { return solid_angle_[size_t(cell)]; }
+  const Vec3f& centre(int cell) const { return centre_[size_t(cell)]; }
+
+  // Unit direction through the point (i + a, j + b) / R of the cell's face
+  // square, a and b in [0, 1): a jittered ray direction inside the cell.
+  Vec3f direction(int cell, float a, float b) const;
+  // Same for a block of `span` x `span` cells whose lower corner is `cell`.
+  Vec3f block_direction(int cell, int span, float a, float b) const;
+
+  // Bitmask of the cells with n . F_k > 0: the only cells a point with normal
+  // n ever reads (the buffer cells it may need).
+  void hemisphere_mask(const Vec3f& n, uint64_t* mask) const;
+
+ private:
+  Vec3f face_point(int face, float u, float v) const;
+  int res_;
+  std::vector<Vec3f> form_factor_, centre_;
+  std::vector<float> solid_angle_;
+};
+
+inline bool test_bit(const uint64_t* mask, int bit) { return (mask[bit >> 6] >> (bit & 63)) & 1u; }
+inline void set_bit(uint64_t* mask, int bit) { mask[bit >> 6] |= uint64_t(1) << (bit & 63); }
+
+}  // namespace aobox

@@ -1,0 +1,211 @@
+#include "cache/triangle_bvh.h"
+
+#include <tbb/parallel_sort.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace aobox {
+
+namespace {
+
+constexpr uint32_t kLeafSize = 4;
+
+uint64_t spread_bits(uint64_t x) {
+  x &= 0x1fffff;
+  x = (x | x << 32) & 0x1f00000000ffffull;
+  x = (x | x << 16) & 0x1f0000ff0000ffull;
+  x = (x | x << 8) & 0x100f00f00f00f00full;
+  x = (x | x << 4) & 0x10c30c30c30c30c3ull;
+  x = (x | x << 2) & 0x1249249249249249ull;
+  return x;
+}
+
+// Largest value of dot(n, x) over box b (its support function).
+float support(const Vec3f& lo, const Vec3f& hi, const Vec3f& n) {
+  return (n.x > 0 ? n.x * hi.x : n.x * lo.x) + (n.y > 0 ? n.y * hi.y : n.y * lo.y) +
+         (n.z > 0 ? n.z * hi.z : n.z * lo.z);
+}
+
+bool overlaps(const Vec3f& lo, const Vec3f& hi, const Box3f& b) {
+  return !(hi.x < b.lo.x || lo.x > b.hi.x || hi.y < b.lo.y || lo.y > b.hi.y || hi.z < b.lo.z || lo.z > b.hi.z);
+}
+
+float distance_to_box(const Vec3f& p, const Vec3f& lo, const Vec3f& hi) {
+  Vec3f d{std::fmax(0.0f, std::fmax(lo.x - p.x, p.x - hi.x)), std::fmax(0.0f, std::fmax(lo.y - p.y, p.y - hi.y)),
+          std::fmax(0.0f, std::fmax(lo.z - p.z, p.z - hi.z))};
+  return length(d);
+}
+
+// Clips a convex polygon by the half-space sign * (x[axis] - value) <= 0.
+int clip_axis(const Vec3f* in, int n, Vec3f* out, int axis, float value, float sign) {
+  int m = 0;
+  for (int k = 0; k < n; ++k) {
+    const Vec3f& a = in[k];
+    const Vec3f& b = in[(k + 1) % n];
+    float da = sign * (a[axis] - value), db = sign * (b[axis] - value);
+    if (da <= 0) out[m++] = a;
+    if ((da < 0 && db > 0) || (da > 0 && db < 0)) {
+      float t = da / (da - db);
+      Vec3f x = a + (b - a) * t;
+      x[axis] = value;  // exactly on the plane despite rounding
+      out[m++] = x;
+    }
+  }
+  return m;
+}
+
+// Point of triangle (a, b, c) closest to p (Ericson, Real-Time Collision
+// Detection, 5.1.5).
+Vec3f closest_on_triangle(const Vec3f& p, const Vec3f& a, const Vec3f& b, const Vec3f& c) {
+  Vec3f ab = b - a, ac = c - a, ap = p - a;
+  float d1 = dot(ab, ap), d2 = dot(ac, ap);
+  if (d1 <= 0 && d2 <= 0) return a;
+  Vec3f bp = p - b;
+  float d3 = dot(ab, bp), d4 = dot(ac, bp);
+  if (d3 >= 0 && d4 <= d3) return b;
+  float vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + ab * (d1 / (d1 - d3));
+  Vec3f cp = p - c;
+  float d5 = dot(ab, cp), d6 = dot(ac, cp);
+  if (d6 >= 0 && d5 <= d6) return c;
+  float vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + ac * (d2 / (d2 - d6));
+  float va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+  float denom = va + vb + vc;
+  if (!(std::fabs(denom) > 0)) return a;  // degenerate triangle
+  float v = vb / denom, w = vc / denom;
+  return a + ab * v + ac * w;
+}
+
+}  // namespace
+
+int clip_polygon_to_box(Vec3f* poly, int n, const Box3f& box) {
+  Vec3f tmp[16];
+  for (int axis = 0; axis < 3 && n > 0; ++axis) {
+    n = clip_axis(poly, n, tmp, axis, box.hi[axis], 1.0f);
+    n = clip_axis(tmp, n, poly, axis, box.lo[axis], -1.0f);
+  }
+  return n;
+}
+
+TriangleBvh::TriangleBvh(const std::vector<Vec3f>& positions, const std::vector<std::array<uint32_t, 3>>& triangles)
+    : positions_(positions), triangles_(triangles) {
+  size_t n = triangles.size();
+  std::vector<Box3f> bounds(n);
+  Box3f all;
+  for (size_t t = 0; t < n; ++t) {
+    for (uint32_t v : triangles[t]) bounds[t].extend(positions[v]);
+    all.extend(bounds[t]);
+  }
+  Vec3f extent = all.extent();
+  float scale = 2097151.0f / std::fmax(max_component(extent), 1e-30f);
+  std::vector<std::pair<uint64_t, uint32_t>> keyed(n);
+  for (size_t t = 0; t < n; ++t) {
+    Vec3f c = (bounds[t].center() - all.lo) * scale;
+    keyed[t] = {spread_bits(uint64_t(c.x)) | spread_bits(uint64_t(c.y)) << 1 | spread_bits(uint64_t(c.z)) << 2,
+                uint32_t(t)};
+  }
+  tbb::parallel_sort(keyed.begin(), keyed.end());
+  order_.resize(n);
+  for (size_t t = 0; t < n; ++t) order_[t] = keyed[t].second;
+  nodes_.reserve(2 * n / kLeafSize + 2);
+  if (n) {
+    nodes_.push_back({});
+    build(0, uint32_t(n), bounds);
+  }
+}
+
+// Balanced split of a Morton-ordered range: node 0 is the root; children of a
+// node are allocated side by side.
+uint32_t TriangleBvh::build(uint32_t begin, uint32_t end, const std::vector<Box3f>& tri_bounds) {
+  struct Task {
+    uint32_t node, begin, end;
+  };
+  std::vector<Task> stack{{0, begin, end}};
+  while (!stack.empty()) {
+    Task t = stack.back();
+    stack.pop_back();
+    Box3f b;
+    for (uint32_t i = t.begin; i < t.end; ++i) b.extend(tri_bounds[order_[i]]);
+    nodes_[t.node].lo = b.lo;
+    nodes_[t.node].hi = b.hi;
+    if (t.end - t.begin <= kLeafSize) {
+      nodes_[t.node].first = t.begin;
+      nodes_[t.node].count = t.end - t.begin;
+      continue;
+    }
+    uint32_t left = uint32_t(nodes_.size());
+    nodes_.push_back({});
+    nodes_.push_back({});
+    nodes_[t.node].first = left;
+    nodes_[t.node].count = 0;
+    uint32_t mid = t.begin + (t.end - t.begin) / 2;
+    stack.push_back({left, t.begin, mid});
+    stack.push_back({left + 1, mid, t.end});
+  }
+  return 0;
+}
+
+bool TriangleBvh::any_in_box_front(const Box3f& box, const Vec3f& p, const Vec3f& n, float tolerance) const {
+  if (nodes_.empty() || box.empty()) return false;
+  float threshold = dot(n, p) + tolerance;
+  uint32_t stack[64];
+  int top = 0;
+  stack[top++] = 0;
+  while (top) {
+    const Node& node = nodes_[stack[--top]];
+    if (!overlaps(node.lo, node.hi, box) || support(node.lo, node.hi, n) <= threshold) continue;
+    if (node.count == 0) {
+      stack[top++] = node.first;
+      stack[top++] = node.first + 1;
+      continue;
+    }
+    for (uint32_t i = node.first; i < node.first + node.count; ++i) {
+      const auto& tri = triangles_[order_[i]];
+      Vec3f poly[16] = {positions_[tri[0]], positions_[tri[1]], positions_[tri[2]]};
+      int m = clip_polygon_to_box(poly, 3, box);
+      for (int k = 0; k < m; ++k)
+        if (dot(n, poly[k]) > threshold) return true;
+    }
+  }
+  return false;
+}
+
+bool TriangleBvh::any_above_horizon(const Vec3f& p, const Vec3f& n, float radius, float sin_elevation,
+                                    float tolerance) const {
+  if (nodes_.empty()) return false;
+  Box3f region{p - Vec3f(radius, radius, radius), p + Vec3f(radius, radius, radius)};
+  float np = dot(n, p);
+  auto rises = [&](const Vec3f& x) { return dot(n, x) - np > tolerance + sin_elevation * length(x - p); };
+  uint32_t stack[64];
+  int top = 0;
+  stack[top++] = 0;
+  while (top) {
+    const Node& node = nodes_[stack[--top]];
+    if (!overlaps(node.lo, node.hi, region)) continue;
+    // Highest rise in the node minus the least distance penalty: an upper bound.
+    float bound = support(node.lo, node.hi, n) - np - sin_elevation * distance_to_box(p, node.lo, node.hi);
+    if (bound <= tolerance) continue;
+    if (node.count == 0) {
+      stack[top++] = node.first;
+      stack[top++] = node.first + 1;
+      continue;
+    }
+    for (uint32_t i = node.first; i < node.first + node.count; ++i) {
+      const auto& tri = triangles_[order_[i]];
+      const Vec3f &a = positions_[tri[0]], &b = positions_[tri[1]], &c = positions_[tri[2]];
+      Vec3f poly[16] = {a, b, c};
+      int m = clip_polygon_to_box(poly, 3, region);
+      if (m == 0) continue;
+      for (int k = 0; k < m; ++k)
+        if (rises(poly[k])) return true;
+      Vec3f nearest = closest_on_triangle(p, a, b, c);
+      if (max_component(abs(nearest - p)) <= radius && rises(nearest)) return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace aobox
