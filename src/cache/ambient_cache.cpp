@@ -153,6 +153,7 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
   OctreeOptions octree_options;
   octree_options.box_size = options.box_size;
   octree_options.refine_tolerance = options.refine_tolerance;
+  octree_options.refine_facing = options.refine_facing;
   AmbientOctree octree(points, bvh, octree_options);
   stats.boxes = octree.leaves().size();
   for (const auto& leaf : octree.leaves()) {

@@ -29,6 +29,7 @@ struct CacheOptions {
   int buffer_resolution = 8;    // R: cells per cube face edge (6 R^2 cells a buffer)
   float near_factor = 2.0f;     // rho: buffer rays start rho box sizes from their corner
   float refine_tolerance = 0.05f;  // "more than one surface": geometry above a point's plane by this x box size
+  float refine_facing = 0.0f;      // ... on a surface turned against the point's (normals' dot below this)
   float horizon_degrees = 3.0f; // near-field geometry lower than this elevation is ignored (<= sin^2 = 0.3% error)
   uint32_t fallback_rays = 256; // Monte Carlo rays for points no corner serves
   bool near_refine = true;      // refine near-field blocks of 2 x 2 cells that a coarse ray hits

@@ -103,7 +103,7 @@ AmbientOctree::AmbientOctree(const SamplePoints& points, const TriangleBvh& bvh,
             for (uint32_t r = 0; r < reps && !refine; ++r) {
               uint32_t p = keyed[node.begin + (uint64_t(count) * r) / reps + (count / reps) / 2].second;
               refine = bvh.any_in_box_front(grown, points.position[p], points.normal[p],
-                                            options.refine_tolerance * size);
+                                            options.refine_tolerance * size, options.refine_facing);
               tests.fetch_add(1, std::memory_order_relaxed);
             }
           }

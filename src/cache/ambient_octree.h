@@ -13,6 +13,7 @@ namespace aobox {
 struct OctreeOptions {
   float box_size = 8.0f;          // k: refine while the edge > k x local spacing
   float refine_tolerance = 0.05f;  // multi-surface test tolerance, x box size
+  float refine_facing = 0.0f;      // ... counting only surfaces whose normal n' has n'.n < this
 };
 
 class AmbientOctree {

@@ -148,7 +148,8 @@ uint32_t TriangleBvh::build(uint32_t begin, uint32_t end, const std::vector<Box3
   return 0;
 }
 
-bool TriangleBvh::any_in_box_front(const Box3f& box, const Vec3f& p, const Vec3f& n, float tolerance) const {
+bool TriangleBvh::any_in_box_front(const Box3f& box, const Vec3f& p, const Vec3f& n, float tolerance,
+                                   float max_facing) const {
   if (nodes_.empty() || box.empty()) return false;
   float threshold = dot(n, p) + tolerance;
   uint32_t stack[64];
@@ -165,6 +166,10 @@ bool TriangleBvh::any_in_box_front(const Box3f& box, const Vec3f& p, const Vec3f
     for (uint32_t i = node.first; i < node.first + node.count; ++i) {
       const auto& tri = triangles_[order_[i]];
       Vec3f poly[16] = {positions_[tri[0]], positions_[tri[1]], positions_[tri[2]]};
+      if (max_facing < 1.0f) {
+        Vec3f m = normalize_or_zero(cross(poly[1] - poly[0], poly[2] - poly[0]));
+        if (!(dot(m, n) < max_facing)) continue;
+      }
       int m = clip_polygon_to_box(poly, 3, box);
       for (int k = 0; k < m; ++k)
         if (dot(n, poly[k]) > threshold) return true;

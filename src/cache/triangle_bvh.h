@@ -25,7 +25,12 @@ class TriangleBvh {
   // dot(n, x - p) > tolerance. Exact up to float rounding (the triangle is
   // clipped by the box and the linear test is evaluated at the clipped
   // polygon's vertices, where its maximum lies).
-  bool any_in_box_front(const Box3f& box, const Vec3f& p, const Vec3f& n, float tolerance) const;
+  // With `max_facing` < 1, only triangles whose unit normal m has
+  // dot(m, n) < max_facing count: with 0, only surfaces turned against the
+  // point's (the far wall of a groove, the other side of a thin part), not the
+  // point's own surface bumping up.
+  bool any_in_box_front(const Box3f& box, const Vec3f& p, const Vec3f& n, float tolerance,
+                        float max_facing = 2.0f) const;
 
   // Near-field emptiness: true when some point x of some triangle with
   // |x - p|_inf <= radius rises above p's tangent plane by more than

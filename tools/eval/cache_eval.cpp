@@ -51,6 +51,7 @@ int main(int argc, char** argv) {
   app.add_option("--res", o.buffer_resolution);
   app.add_option("--rho", o.near_factor);
   app.add_option("--tol", o.refine_tolerance);
+  app.add_option("--facing", o.refine_facing);
   app.add_option("--horizon", o.horizon_degrees);
   app.add_option("--near-refine", o.near_refine);
   app.add_option("--ref-rays", ref_rays);
