@@ -72,9 +72,14 @@ BakeSummary run_bake(const BakeJob& job) {
 
   Stopwatch clock;
   Mesh mesh = read_mesh(job.input);
+  if (job.subdivision.levels > 0) {
+    Stopwatch subdivide_clock;
+    mesh = subdivide(mesh, job.subdivision, &summary.subdivision, job.input);
+    summary.seconds.subdivide = subdivide_clock.seconds();
+  }
   summary.check = check_mesh(mesh);
   std::vector<Vec3f> normals = vertex_normals(mesh);
-  summary.seconds.load = clock.seconds();
+  summary.seconds.load = clock.seconds() - summary.seconds.subdivide;
 
   clock.restart();
   std::unique_ptr<TracedScene> scene = TracedScene::build(mesh, triangulate(mesh));

@@ -11,6 +11,7 @@
 #include "core/progress.h"
 #include "mesh/mesh_check.h"
 #include "reference/monte_carlo.h"
+#include "subdivision/subdivision.h"
 
 namespace aobox {
 
@@ -36,12 +37,13 @@ struct BakeJob {
   DistanceSpec distance;
   int threads = 0;                // 0 = all hardware threads
   bool ascii = false;
+  SubdivisionOptions subdivision; // applied right after loading; levels 0 = off
   ProgressCallback progress;      // may be empty
 };
 
 struct PhaseTimes {
-  double load = 0, build = 0, bake = 0, write = 0;
-  double total() const { return load + build + bake + write; }
+  double load = 0, subdivide = 0, build = 0, bake = 0, write = 0;
+  double total() const { return load + subdivide + build + bake + write; }
 };
 
 struct BakeSummary {
@@ -51,6 +53,7 @@ struct BakeSummary {
   double max_distance = INFINITY;   // world units
   int threads = 0;
   std::map<std::string, double> method_stats;  // method-specific counters
+  SubdivisionStats subdivision;                // per level; empty levels when off
   double mean_accessibility = 0;
 };
 

@@ -7,6 +7,29 @@ namespace aobox {
 
 namespace {
 nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+nlohmann::json subdivision_json(const SubdivisionOptions& o, const SubdivisionStats& s) {
+  nlohmann::json levels = nlohmann::json::array();
+  for (const SubdivisionLevelStats& l : s.levels)
+    levels.push_back({{"level", l.level},
+                      {"faces", l.faces},
+                      {"vertices", l.vertices},
+                      {"interpolate_seconds", l.seconds},
+                      {"bytes_estimate", l.bytes}});
+  return {{"levels", o.levels},
+          {"scheme", to_string(s.scheme)},
+          {"boundary", to_string(o.boundary)},
+          {"limit", o.limit},
+          {"max_faces", o.max_faces},
+          {"topology_seconds", s.topology_seconds},
+          {"limit_seconds", s.limit_seconds},
+          {"output_seconds", s.output_seconds},
+          {"total_seconds", s.total_seconds},
+          {"peak_bytes_estimate", s.peak_bytes},
+          {"limit_normal_fallbacks", s.limit_normal_fallbacks},
+          {"warnings", s.warnings},
+          {"per_level", levels}};
+}
 }  // namespace
 
 std::string bake_report_json(const BakeJob& job, const BakeSummary& s) {
@@ -19,7 +42,8 @@ std::string bake_report_json(const BakeJob& job, const BakeSummary& s) {
                   {"seed", job.monte_carlo.seed},
                   {"threads", s.threads},
                   {"max_distance_world", number_or_null(s.max_distance)},
-                  {"ascii", job.ascii}};
+                  {"ascii", job.ascii},
+                  {"subdivide", job.subdivision.levels}};
   const MeshCheck& c = s.check;
   j["mesh"] = {{"vertices", c.vertices},
                {"faces", c.faces},
@@ -40,10 +64,12 @@ std::string bake_report_json(const BakeJob& job, const BakeSummary& s) {
                  {"file_normals_replaced", c.file_normals_replaced}}}};
   j["rays_traced"] = s.rays_traced;
   j["seconds"] = {{"load", s.seconds.load},
+                  {"subdivide", s.seconds.subdivide},
                   {"build", s.seconds.build},
                   {"bake", s.seconds.bake},
                   {"write", s.seconds.write},
                   {"total", s.seconds.total()}};
+  if (job.subdivision.levels > 0) j["subdivision"] = subdivision_json(job.subdivision, s.subdivision);
   j["mean_accessibility"] = s.mean_accessibility;
   nlohmann::json stats = nlohmann::json::object();
   for (const auto& [key, value] : s.method_stats) stats[key] = value;

@@ -66,7 +66,7 @@ struct SubdivisionStats {
   double limit_seconds = 0;     // limit positions and normals (0 without --limit)
   double output_seconds = 0;    // copying the last level into the output mesh
   double total_seconds = 0;
-  size_t peak_bytes = 0;        // estimate: all levels held by the refiner plus the output mesh
+  size_t peak_bytes = 0;        // estimate: every level held by the refiner plus the largest later stage
   size_t limit_normal_fallbacks = 0;  // limit normals unusable or against the faces; face normals used
   std::vector<std::string> warnings;  // OpenSubdiv's warnings, verbatim
 };

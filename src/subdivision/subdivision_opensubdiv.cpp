@@ -10,6 +10,7 @@
 #include <opensubdiv/far/primvarRefiner.h>
 #include <opensubdiv/far/topologyDescriptor.h>
 
+#include <algorithm>
 #include <climits>
 #include <cstdio>
 #include <memory>
@@ -121,27 +122,38 @@ Sdc::Options::VtxBoundaryInterpolation sdc_boundary(SubdivisionBoundary boundary
   }
 }
 
-// Estimated bytes of one refined level: the arrays of OpenSubdiv's
-// Vtr::Level (vtr/level.h) sized from its counts, the child-to-parent maps of
-// the Vtr::Refinement that made it, and this level's primvar buffers.
-size_t level_bytes_estimate(const Far::TopologyLevel& level, bool with_uvs) {
+// Estimated bytes OpenSubdiv holds for one level: the arrays of Vtr::Level
+// (vtr/level.h) sized from its counts, plus the child-to-parent maps of the
+// Vtr::Refinement that made it. `full` = all relations (every level but a
+// last one refined without fullTopologyInLastLevel, which keeps only its
+// face-vertices). Checked against peak RSS in docs/subdivision.md.
+size_t level_topology_bytes(const Far::TopologyLevel& level, bool full, bool with_uvs) {
   size_t faces = size_t(level.GetNumFaces()), corners = size_t(level.GetNumFaceVertices());
   size_t edges = size_t(level.GetNumEdges()), vertices = size_t(level.GetNumVertices());
-  // Per corner: face-vertex and face-edge indices (4 + 4 B), vertex-face and
-  // edge-face indices with their 16-bit local indices (6 + 6 B).
-  size_t topology = corners * 20;
-  // Per face: count+offset (8 B), tag (1 B), parent index (4 B).
-  topology += faces * 13;
-  // Per edge: 2 vertices (8 B), two count+offset pairs (16 B), two vertex-edge
-  // entries with local indices (12 B), sharpness (4 B), tag (1 B), parent (4 B).
-  topology += edges * 45;
-  // Per vertex: two count+offset pairs (16 B), sharpness (4 B), tag (2 B), parent (4 B).
-  topology += vertices * 26;
-  size_t data = vertices * sizeof(Point3);
-  // Face-varying: one value index per corner plus a value (double u, v) and
-  // about one value per vertex.
-  if (with_uvs) data += corners * 4 + vertices * (sizeof(Uv) + 4);
-  return topology + data;
+  size_t bytes = 0;
+  if (full) {
+    // Per corner: face-vertex and face-edge indices (4 + 4 B), vertex-face and
+    // edge-face indices with their 16-bit local indices (6 + 6 B).
+    bytes += corners * 20;
+    // Per face: count+offset (8 B), tag (1 B), parent (4 B).
+    bytes += faces * 13;
+    // Per edge: 2 vertices (8 B), two count+offset pairs (16 B), two vertex-edge
+    // entries with local indices (12 B), sharpness (4 B), tag (1 B), parent (4 B).
+    bytes += edges * 45;
+    // Per vertex: two count+offset pairs (16 B), sharpness (4 B), tag (2 B), parent (4 B).
+    bytes += vertices * 26;
+  } else {
+    // Face-vertices only, with the tags, sharpness and parents of every component.
+    bytes += corners * 4 + faces * 13 + edges * 9 + vertices * 10;
+  }
+  // Face-varying channel: a value index per corner, tags per value (about one
+  // value per vertex).
+  if (with_uvs) bytes += corners * 4 + vertices * 4;
+  return bytes;
+}
+
+size_t next_points_bytes(size_t vertices, size_t uv_values) {
+  return vertices * sizeof(Point3) + uv_values * sizeof(Uv);
 }
 
 size_t mesh_bytes(const Mesh& m) {
@@ -275,7 +287,9 @@ Mesh subdivide(const Mesh& mesh, const SubdivisionOptions& options, SubdivisionS
     ls.faces = size_t(topology.GetNumFaces());
     ls.vertices = size_t(topology.GetNumVertices());
     ls.seconds = clock.seconds();
-    ls.bytes = level_bytes_estimate(topology, with_uvs);
+    // This level's topology plus its vertex (and UV) data.
+    ls.bytes = level_topology_bytes(topology, level < levels || uniform.fullTopologyInLastLevel, with_uvs) +
+               next_points_bytes(points.size(), with_uvs ? uv_values.size() : 0);
     stats.levels.push_back(ls);
   }
   if (!osd.messages().errors.empty()) throw osd_failure("failed to interpolate");
@@ -368,7 +382,16 @@ Mesh subdivide(const Mesh& mesh, const SubdivisionOptions& options, SubdivisionS
       for (size_t t = 0; t < uv_values.size(); ++t) out.texcoords[t] = {float(uv_values[t].u), float(uv_values[t].v)};
     }
   }
-  for (const SubdivisionLevelStats& ls : stats.levels) stats.peak_bytes += ls.bytes;
+  // Peak: the refiner's topology of every level, then either the limit
+  // stage (positions, limit positions and two tangents) or the output stage
+  // (positions, limit normals and the output mesh), whichever is larger.
+  size_t refiner_bytes = 0;
+  for (int level = 0; level <= levels; ++level)
+    refiner_bytes += level_topology_bytes(refiner->GetLevel(level), level < levels || uniform.fullTopologyInLastLevel,
+                                          with_uvs);
+  size_t last_points = next_points_bytes(points.size(), uv_values.size());
+  size_t limit_stage = options.limit ? 4 * last_points : 0;
+  size_t output_stage = last_points + limit_tangent_normals.size() * sizeof(Vec3d) + mesh_bytes(out);
   points = {};
   uv_values = {};
   refiner.reset();
@@ -389,7 +412,7 @@ Mesh subdivide(const Mesh& mesh, const SubdivisionOptions& options, SubdivisionS
     }
   }
   stats.output_seconds = clock.seconds();
-  stats.peak_bytes += mesh_bytes(out);
+  stats.peak_bytes = refiner_bytes + std::max(limit_stage, output_stage);
   stats.warnings = osd.messages().warnings;
   stats.total_seconds = total_clock.seconds();
   return out;

@@ -17,6 +17,8 @@ void add_bake_command(CLI::App& app, const CommonFlags& common, Runners& runners
     BakeJob job;
     std::string method = "mc";
     std::string distance;
+    int subdivide = 0;
+    SubdivisionCliArgs subdivision;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand("bake", "Bake per-vertex accessibility into a PLY or OBJ mesh");
@@ -37,12 +39,17 @@ void add_bake_command(CLI::App& app, const CommonFlags& common, Runners& runners
                   "unbounded when omitted");
   cmd->add_flag("--ascii", args->job.ascii, "Write ascii PLY instead of binary");
   cmd->add_option("--report", args->job.report_path, "Write a JSON report (options, counts, rays, time per phase)");
+  cmd->add_option("--subdivide", args->subdivide, "Subdivide N levels before baking (OpenSubdiv; 0 = off)")
+      ->check(CLI::Range(0, kMaxSubdivisionLevels))
+      ->capture_default_str();
+  add_subdivision_options(*cmd, args->subdivision);
 
   runners.push_back([cmd, args, &common]() -> int {
     if (!*cmd) return -1;
     BakeJob& job = args->job;
     job.method = args->method == "cache" ? BakeMethod::cache : BakeMethod::monte_carlo;
     job.distance = parse_distance(args->distance);
+    job.subdivision = args->subdivision.resolve(args->subdivide);
     if (want_progress(common)) job.progress = make_terminal_progress_bar();
     BakeSummary s = run_bake(job);
     if (!job.report_path.empty()) write_text_file(job.report_path, bake_report_json(job, s));
@@ -55,6 +62,7 @@ void add_bake_command(CLI::App& app, const CommonFlags& common, Runners& runners
                  "{:.3f}s; mean accessibility {:.4f}\n",
                  s.check.vertices, s.check.faces, s.rays_traced, s.seconds.load, s.seconds.build, s.seconds.bake,
                  s.seconds.write, s.mean_accessibility);
+    if (common.verbose && job.subdivision.levels > 0) print_subdivision_stats(job.input, s.subdivision);
     return 0;
   });
 }

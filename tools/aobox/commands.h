@@ -3,7 +3,10 @@
 #pragma once
 
 #include <functional>
+#include <string>
 #include <vector>
+
+#include "subdivision/subdivision.h"
 
 namespace CLI {
 class App;
@@ -20,6 +23,19 @@ using Runners = std::vector<std::function<int()>>;
 
 void add_bake_command(CLI::App& app, const CommonFlags& common, Runners& runners);
 void add_info_command(CLI::App& app, const CommonFlags& common, Runners& runners);
+void add_subdivide_command(CLI::App& app, const CommonFlags& common, Runners& runners);
+
+// --scheme, --boundary, --limit and --max-faces, shared by `subdivide` and
+// `bake --subdivide` (subdivide_command.cpp).
+struct SubdivisionCliArgs {
+  std::string scheme = "auto";
+  std::string boundary = "corner";
+  SubdivisionOptions options;  // limit, max_faces
+  SubdivisionOptions resolve(int levels) const;
+};
+void add_subdivision_options(CLI::App& cmd, SubdivisionCliArgs& args);
+// Per-level counts, time and memory on stderr (-v).
+void print_subdivision_stats(const std::string& input, const SubdivisionStats& stats);
 
 // Progress bar on stderr when it is a terminal and --quiet is not set.
 bool want_progress(const CommonFlags& common);

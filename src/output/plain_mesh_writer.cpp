@@ -1,0 +1,111 @@
+// PLY and OBJ writers for meshes without baked values. Hand-written for the
+// same reason as mesh_writer.cpp: OpenMesh's writers need a halfedge mesh,
+// which would alter non-manifold input; the files are read back with OpenMesh
+// in the tests.
+#include "output/plain_mesh_writer.h"
+
+#include <cstdio>
+#include <memory>
+
+#include "core/error.h"
+#include "mesh/mesh_io.h"
+#include "output/atomic_file.h"
+
+namespace aobox {
+
+namespace {
+
+struct FileCloser {
+  void operator()(std::FILE* f) const {
+    if (f) std::fclose(f);
+  }
+};
+using FilePtr = std::unique_ptr<std::FILE, FileCloser>;
+
+template <typename T>
+void put(std::FILE* f, T value) {
+  std::fwrite(&value, sizeof(T), 1, f);  // x86-64 is little-endian, as declared in the header
+}
+
+void write_ply(std::FILE* f, const Mesh& mesh, const std::vector<Vec3f>& normals,
+               const PlainMeshWriteOptions& options) {
+  std::fprintf(f, "ply\nformat %s 1.0\n", options.ascii ? "ascii" : "binary_little_endian");
+  if (!options.comment.empty()) std::fprintf(f, "comment %s\n", options.comment.c_str());
+  std::fprintf(f,
+               "element vertex %zu\nproperty float x\nproperty float y\nproperty float z\n"
+               "property float nx\nproperty float ny\nproperty float nz\n"
+               "element face %zu\nproperty list uchar int vertex_indices\nend_header\n",
+               mesh.vertex_count(), mesh.face_count());
+  for (size_t v = 0; v < mesh.vertex_count(); ++v) {
+    const Vec3d& p = mesh.positions[v];
+    const Vec3f& n = normals[v];
+    if (options.ascii) {
+      std::fprintf(f, "%.9g %.9g %.9g %.7g %.7g %.7g\n", float(p.x), float(p.y), float(p.z), n.x, n.y, n.z);
+    } else {
+      put(f, float(p.x)), put(f, float(p.y)), put(f, float(p.z));
+      put(f, n.x), put(f, n.y), put(f, n.z);
+    }
+  }
+  for (size_t face = 0; face < mesh.face_count(); ++face) {
+    uint32_t begin = mesh.face_offsets[face], k = mesh.face_size(face);
+    if (options.ascii) {
+      std::fprintf(f, "%u", k);
+      for (uint32_t c = 0; c < k; ++c) std::fprintf(f, " %u", mesh.face_vertices[begin + c]);
+      std::fputc('\n', f);
+    } else {
+      put(f, uint8_t(k));
+      for (uint32_t c = 0; c < k; ++c) put(f, int32_t(mesh.face_vertices[begin + c]));
+    }
+  }
+}
+
+void write_obj(std::FILE* f, const Mesh& mesh, const std::vector<Vec3f>& normals,
+               const PlainMeshWriteOptions& options) {
+  if (!options.comment.empty()) std::fprintf(f, "# %s\n", options.comment.c_str());
+  for (const Vec3d& p : mesh.positions) std::fprintf(f, "v %.17g %.17g %.17g\n", p.x, p.y, p.z);
+  for (const Vec2f& t : mesh.texcoords) std::fprintf(f, "vt %.9g %.9g\n", t.u, t.v);
+  for (const Vec3f& n : normals) std::fprintf(f, "vn %.7g %.7g %.7g\n", n.x, n.y, n.z);
+  for (size_t face = 0; face < mesh.face_count(); ++face) {
+    uint32_t begin = mesh.face_offsets[face], k = mesh.face_size(face);
+    std::fputc('f', f);
+    for (uint32_t c = 0; c < k; ++c) {
+      uint32_t v = mesh.face_vertices[begin + c] + 1;
+      int32_t t = mesh.has_texcoords() ? mesh.corner_texcoord[begin + c] : -1;
+      if (t >= 0)
+        std::fprintf(f, " %u/%d/%u", v, t + 1, v);
+      else
+        std::fprintf(f, " %u//%u", v, v);
+    }
+    std::fputc('\n', f);
+  }
+}
+
+}  // namespace
+
+void write_mesh(const std::string& path, const Mesh& mesh, const std::vector<Vec3f>& normals,
+                const PlainMeshWriteOptions& options) {
+  std::string suffix = file_suffix(path);
+  if (suffix != "ply" && suffix != "obj")
+    throw file_error(ErrorCode::usage, path, "unknown output format (aobox writes .ply and .obj meshes)");
+  if (normals.size() != mesh.vertex_count())
+    throw Error(ErrorCode::internal, "write_mesh: one normal per vertex expected");
+  for (size_t face = 0; face < mesh.face_count(); ++face)
+    if (suffix == "ply" && mesh.face_size(face) > 255)
+      throw file_error(ErrorCode::invalid_input, path, "PLY faces have at most 255 corners (write .obj instead)");
+  AtomicOutputFile out(path);
+  {
+    FilePtr f(std::fopen(out.temp_path().c_str(), options.ascii || suffix == "obj" ? "w" : "wb"));
+    if (!f) throw file_error(ErrorCode::io, path, "cannot be opened for writing");
+    std::setvbuf(f.get(), nullptr, _IOFBF, 1 << 20);
+    if (suffix == "ply")
+      write_ply(f.get(), mesh, normals, options);
+    else
+      write_obj(f.get(), mesh, normals, options);
+    if (std::ferror(f.get()) || std::fflush(f.get()) != 0)
+      throw file_error(ErrorCode::io, path, "write failed (disk full?)");
+    if (std::fclose(f.release()) != 0) throw file_error(ErrorCode::io, path, "write failed (disk full?)");
+  }
+  out.commit();
+}
+
+}  // namespace aobox
