@@ -23,6 +23,8 @@ using Runners = std::vector<std::function<int()>>;
 
 void add_bake_command(CLI::App& app, const CommonFlags& common, Runners& runners);
 void add_info_command(CLI::App& app, const CommonFlags& common, Runners& runners);
+void add_compare_command(CLI::App& app, const CommonFlags& common, Runners& runners);
+void add_render_command(CLI::App& app, const CommonFlags& common, Runners& runners);
 void add_subdivide_command(CLI::App& app, const CommonFlags& common, Runners& runners);
 
 // --scheme, --boundary, --limit and --max-faces, shared by `subdivide` and

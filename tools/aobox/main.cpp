@@ -21,6 +21,8 @@ int main(int argc, char** argv) {
   std::vector<std::function<int()>> runners;
   aobox::cli::add_bake_command(app, common, runners);
   aobox::cli::add_info_command(app, common, runners);
+  aobox::cli::add_compare_command(app, common, runners);
+  aobox::cli::add_render_command(app, common, runners);
   aobox::cli::add_subdivide_command(app, common, runners);
 
   try {

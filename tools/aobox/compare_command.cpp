@@ -1,0 +1,136 @@
+// `aobox compare A B`: error metrics of bake B against reference bake A, and
+// optionally a heatmap mesh of the per-vertex error.
+#include <fmt/core.h>
+
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "commands.h"
+#include "core/error.h"
+#include "mesh/mesh_check.h"
+#include "mesh/mesh_io.h"
+#include "metrics/baked_values.h"
+#include "metrics/error_metrics.h"
+#include "output/atomic_file.h"
+#include "output/colour_ramp.h"
+#include "output/mesh_writer.h"
+
+namespace aobox::cli {
+
+namespace {
+
+// Positions further apart than this fraction of the diagonal mean the two
+// files are probably not bakes of one mesh: PLY keeps float positions, so
+// the same mesh written twice differs by ~1e-7 of its size.
+constexpr double kPositionTolerance = 1e-5;
+
+}  // namespace
+
+void add_compare_command(CLI::App& app, const CommonFlags& common, Runners& runners) {
+  struct Args {
+    std::string reference, test;
+    std::string format = "text";
+    double threshold = ErrorMetricOptions().threshold;
+    std::string heatmap;
+    double heatmap_scale = 0;  // 0 = the threshold
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand("compare", "Error of bake B against reference bake A (same mesh, PLY or OBJ)");
+  cmd->add_option("reference", args->reference, "Reference bake A (.ply with 'ao', or .obj with v x y z r g b)")
+      ->required();
+  cmd->add_option("test", args->test, "Bake B to measure against A")->required();
+  cmd->add_option("--format", args->format, "text or json")
+      ->check(CLI::IsMember({"text", "json"}))
+      ->capture_default_str();
+  cmd->add_option("--threshold", args->threshold, "Count vertices whose |B - A| exceeds this")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd->add_option("--heatmap", args->heatmap,
+                  "Write B's mesh as PLY with ao = B - A and colour = |B - A| (blue 0 .. red at --heatmap-scale)");
+  cmd->add_option("--heatmap-scale", args->heatmap_scale, "|error| shown as full red (default: the threshold)")
+      ->check(CLI::PositiveNumber);
+
+  runners.push_back([cmd, args, &common]() -> int {
+    if (!*cmd) return -1;
+    double scale = args->heatmap_scale > 0 ? args->heatmap_scale : args->threshold;
+    if (!args->heatmap.empty()) {
+      if (file_suffix(args->heatmap) != "ply")
+        throw file_error(ErrorCode::usage, args->heatmap, "the heatmap is written as .ply (it keeps negative errors)");
+      if (!(scale > 0)) throw Error(ErrorCode::usage, "--heatmap needs --heatmap-scale > 0 when --threshold is 0");
+      ensure_writable_target(args->heatmap);
+      ensure_not_same_file(args->reference, args->heatmap);
+      ensure_not_same_file(args->test, args->heatmap);
+    }
+
+    BakedMesh reference = read_baked_accessibility(args->reference);
+    BakedMesh test = read_baked_accessibility(args->test);
+    require_same_vertex_count(args->reference, reference.mesh, args->test, test.mesh);
+    double moved = max_vertex_distance(reference.mesh, test.mesh);
+    double diagonal = reference.mesh.bounds().diagonal();
+    if (!common.quiet && moved > kPositionTolerance * diagonal)
+      fmt::print(stderr,
+                 "aobox warning: vertex positions differ by up to {:.3g} ({:.2g}% of the diagonal): {} and {} "
+                 "may not be bakes of the same mesh\n",
+                 moved, 100.0 * moved / diagonal, args->reference, args->test);
+
+    ErrorMetricOptions options;
+    options.threshold = args->threshold;
+    ErrorMetrics m = compute_error_metrics(reference.accessibility, test.accessibility, {}, options);
+
+    if (!args->heatmap.empty()) {
+      std::vector<float> errors = signed_errors(reference.accessibility, test.accessibility);
+      MeshWriteOptions write;
+      write.comment = fmt::format(
+          "aobox compare heatmap: ao = B - A, colour = |ao| on RdYlBu reversed, 0 blue .. "
+          "{:g} red; A = {}, B = {}",
+          scale, args->reference, args->test);
+      write.vertex_colours.reserve(errors.size());
+      for (float e : errors) write.vertex_colours.push_back(error_ramp_colour(e, scale));
+      write_baked_mesh(args->heatmap, test.mesh, vertex_normals(test.mesh), errors, write);
+    }
+
+    if (args->format == "json") {
+      nlohmann::json j = {{"reference", args->reference},
+                          {"test", args->test},
+                          {"vertices", reference.mesh.vertex_count()},
+                          {"count", m.count},
+                          {"non_finite", m.non_finite},
+                          {"rmse", m.rmse},
+                          {"mae", m.mae},
+                          {"mean_signed", m.mean_signed},
+                          {"p95_abs", m.p95_abs},
+                          {"p99_abs", m.p99_abs},
+                          {"max_abs", m.max_abs},
+                          {"max_abs_vertex", m.max_abs_index},
+                          {"threshold", m.threshold},
+                          {"over_threshold", m.over_threshold},
+                          {"over_threshold_fraction", m.over_threshold_fraction()},
+                          {"max_position_difference", moved}};
+      if (!args->heatmap.empty())
+        j["heatmap"] = {{"path", args->heatmap}, {"scale", scale}, {"ramp", "ColorBrewer RdYlBu reversed"}};
+      else
+        j["heatmap"] = nullptr;
+      fmt::print("{}\n", j.dump(2));
+      return 0;
+    }
+    fmt::print("reference:    {} ({} vertices)\n", args->reference, reference.mesh.vertex_count());
+    fmt::print("test:         {}\n", args->test);
+    fmt::print("compared:     {} vertices\n", m.count);
+    fmt::print("rmse:         {:.6f}\n", m.rmse);
+    fmt::print("mae:          {:.6f}\n", m.mae);
+    fmt::print("mean signed:  {:+.6f} (B - A; > 0: B is more open)\n", m.mean_signed);
+    fmt::print("p95 |error|:  {:.6f}\n", m.p95_abs);
+    fmt::print("p99 |error|:  {:.6f}\n", m.p99_abs);
+    fmt::print("max |error|:  {:.6f} (vertex {})\n", m.max_abs, m.max_abs_index);
+    fmt::print("{:<14}{} ({:.2f}%)\n", fmt::format("over {:g}:", m.threshold), m.over_threshold,
+               100.0 * m.over_threshold_fraction());
+    if (!args->heatmap.empty())
+      fmt::print("heatmap:      {} (|error| 0 = blue, {:g} = pale yellow, {:g} and above = red)\n", args->heatmap,
+                 0.5 * scale, scale);
+    return 0;
+  });
+}
+
+}  // namespace aobox::cli
