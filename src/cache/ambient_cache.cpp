@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <functional>
 
 #include "cache/ambient_octree.h"
 #include "cache/cube_cells.h"
@@ -31,8 +32,19 @@ constexpr size_t kBlock = 2048;
 // A buffer whose traced cells mostly hit back faces sits inside a closed solid.
 constexpr float kInsideFraction = 0.5f;
 constexpr uint32_t kInsideMinCells = 8;
+constexpr size_t kInsideProbeCells = 16;
 // Weights below this (of a full box's 1) leave a point to the fallback.
 constexpr float kMinWeight = 1e-4f;
+// The near-field emptiness test gives up (and traces) after this many BVH
+// nodes: on a scan it is rarely empty, and a long search costs more than rays.
+constexpr uint32_t kNearTestNodes = 64;
+// Near fields are shared only between points whose normals differ by less.
+constexpr float kShareNormalDegrees = 25.0f;
+// ... and only from at least this many records, whose agreement is the test
+// that the near field varies slowly there.
+constexpr int kShareMinRecords = 2;
+// Below this far-field accessibility the near factor A / A_far is meaningless.
+constexpr float kMinFarForFactor = 0.02f;
 
 // Random-number domains, so that no two uses of a hash collide.
 enum Domain : uint64_t { kNearCell = 1, kNearBlock = 2, kBufferCell = 3 };
@@ -117,6 +129,7 @@ std::map<std::string, double> CacheStats::as_map() const {
       {"box_tests", double(box_tests)},
       {"points", double(points)},
       {"points_near_empty", double(points_near_empty)},
+      {"points_near_shared", double(points_near_shared)},
       {"points_fallback", double(points_fallback)},
       {"points_without_normal", double(points_without_normal)},
       {"seconds_octree", seconds_octree},
@@ -217,6 +230,29 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
     deepest[b] = std::max(deepest[b], u.depth);
     shallowest[b] = std::min(shallowest[b], u.depth);
   }
+  // One entry per buffer and point: a corner reached through boxes of two
+  // sizes adds both tents, so the evaluation reads each buffer once.
+  {
+    std::vector<uint32_t> merged_offsets(n + 1, 0);
+    std::vector<CornerUse> merged;
+    merged.reserve(uses.size());
+    for (size_t p = 0; p < n; ++p) {
+      size_t first = merged.size();
+      for (uint32_t u = use_offsets[p]; u < use_offsets[p + 1]; ++u) {
+        bool found = false;
+        for (size_t k = first; k < merged.size() && !found; ++k)
+          if (merged[k].key == uses[u].key) {
+            merged[k].weight += uses[u].weight;
+            merged[k].depth = std::max(merged[k].depth, uses[u].depth);
+            found = true;
+          }
+        if (!found) merged.push_back(uses[u]);
+      }
+      merged_offsets[p + 1] = uint32_t(merged.size());
+    }
+    uses.swap(merged);
+    use_offsets.swap(merged_offsets);
+  }
   float root_size = octree.leaves().empty() ? 1.0f : octree.leaf_size({0, 0, 0, 0});
   for (size_t b = 0; b < keys.size(); ++b) {
     buffers[b].position = octree.corner_position(keys[b]);
@@ -228,148 +264,168 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
   stats.buffers = buffers.size();
   stats.seconds_gather = clock.seconds();
 
-  // --- Phase 3: each point's near field ---------------------------------------
+  // --- Phase 3: near-field records ---------------------------------------------
+  // Near fields are shared over the mesh neighbourhood: "records" (points of
+  // locally largest priority within `near_share_rings` rings, an independent
+  // set) trace theirs; after the buffers, every other point interpolates its
+  // records' near-field factor A / A_far when they agree, and traces its own
+  // near field where they do not (creases, contacts) or where it has none.
   clock.restart();
   std::vector<uint64_t> near_blocked(n * size_t(W), 0);   // near rays that hit
   std::vector<uint64_t> hemisphere(n * size_t(W), 0);     // cells with n.F > 0
-  std::vector<uint8_t> near_empty(n, 0);
+  std::vector<uint8_t> near_done(n, 0);                   // near field known (traced or empty)
   std::atomic<uint64_t> rays_near{0}, rays_segment{0}, empty_count{0}, box_tests{0};
+  parallel_for(n, 1024, [&](size_t b, size_t e) {
+    for (size_t p = b; p < e; ++p)
+      if (octree.leaf_of(p) != UINT32_MAX) cells.hemisphere_mask(points.normal[p], &hemisphere[p * size_t(W)]);
+  });
+  std::vector<uint8_t> is_record(n, 0);
   {
-    ProgressCounter counter(progress, "near field", n);
+    auto priority = [](size_t p) { return mix64(uint64_t(p) * 0x9e3779b97f4a7c15ull + 1); };
+    std::vector<uint64_t> best(n), next(n);
+    for (size_t p = 0; p < n; ++p) best[p] = octree.leaf_of(p) == UINT32_MAX ? 0 : priority(p);
+    const std::vector<uint64_t> own = best;
+    for (int ring = 0; ring < options.near_share_rings; ++ring) {
+      parallel_for(n, 4096, [&](size_t b, size_t e) {
+        for (size_t p = b; p < e; ++p) {
+          uint64_t m = best[p];
+          for (uint32_t i = points.neighbor_offsets[p]; i < points.neighbor_offsets[p + 1]; ++i)
+            m = std::max(m, best[points.neighbors[i]]);
+          next[p] = m;
+        }
+      });
+      best.swap(next);
+    }
+    for (size_t p = 0; p < n; ++p) is_record[p] = octree.leaf_of(p) != UINT32_MAX && own[p] == best[p];
+  }
+
+  // Traces p's near field into near_blocked (and drops corners hidden from p).
+  auto trace_near = [&](size_t p, std::vector<Ray>& rays, std::vector<int>& ray_cell, std::vector<uint8_t>& hit,
+                        std::vector<uint8_t>& refine, std::vector<uint8_t>& hit_block, uint64_t& local_near,
+                        uint64_t& local_segment, uint64_t& local_empty, uint64_t& local_tests) {
+    const Vec3f& nrm = points.normal[p];
+    const uint64_t* hemi = &hemisphere[p * size_t(W)];
+    uint64_t* blocked = &near_blocked[p * size_t(W)];
+    const Vec3f& x = points.position[p];
+    near_done[p] = 1;
+    float r_near = 0;
+    for (uint32_t u = use_offsets[p]; u < use_offsets[p + 1]; ++u) {
+      const Buffer& buf = buffers[uses[u].key];
+      r_near = std::fmax(r_near, buf.t_start + length(buf.position - x));
+    }
+    r_near = std::fmin(r_near, max_distance);
+    float offset = ray_offset_distance(x, frame.radius);
+    ++local_tests;
+    if (!bvh.any_above_horizon(x, nrm, r_near, sin_horizon, 4.0f * offset, kNearTestNodes)) {
+      ++local_empty;
+      return;
+    }
+    Vec3f origin = offset_ray_origin(x, nrm, frame.radius);
+    // Coarse pass: one short ray per block of span x span cells.
+    int blocks_per_edge = R / span;
+    refine.assign(size_t(6 * blocks_per_edge * blocks_per_edge), 0);
+    hit_block.assign(refine.size(), 0);
+    rays.clear();
+    ray_cell.clear();
+    for (int f = 0; f < 6; ++f)
+      for (int bj = 0; bj < blocks_per_edge; ++bj)
+        for (int bi = 0; bi < blocks_per_edge; ++bi) {
+          int cell0 = (f * R + bj * span) * R + bi * span;
+          bool any = false;
+          for (int dj = 0; dj < span; ++dj)
+            for (int di = 0; di < span; ++di) any |= test_bit(hemi, cell0 + dj * R + di);
+          if (!any) continue;
+          int block = (f * blocks_per_edge + bj) * blocks_per_edge + bi;
+          if (span == 1) {
+            refine[size_t(block)] = 1;  // no coarse level: trace every cell
+            continue;
+          }
+          Vec3f d = cells.block_direction(cell0, span, hash_float(options.seed, p, block, kNearBlock),
+                                          hash_float(options.seed, p, block, kNearBlock + 16));
+          if (dot(d, nrm) <= 0.0f) {
+            refine[size_t(block)] = 1;  // sample fell below the horizon: decide per cell
+            continue;
+          }
+          rays.push_back({origin, 0.0f, d, r_near});
+          ray_cell.push_back(block);
+        }
+    hit.resize(rays.size());
+    scene.occluded(rays.data(), rays.size(), hit.data());
+    local_near += rays.size();
+    // A block that hit is refined with its neighbours on the same face, since
+    // an occluder's edge may pass into them between samples.
+    for (size_t r = 0; r < rays.size(); ++r)
+      if (hit[r]) hit_block[size_t(ray_cell[r])] = 1;
+    for (int f = 0; f < 6; ++f)
+      for (int bj = 0; bj < blocks_per_edge; ++bj)
+        for (int bi = 0; bi < blocks_per_edge; ++bi) {
+          if (!hit_block[size_t((f * blocks_per_edge + bj) * blocks_per_edge + bi)]) continue;
+          for (int dj = -1; dj <= 1; ++dj)
+            for (int di = -1; di <= 1; ++di) {
+              int nj = bj + dj, ni = bi + di;
+              if (nj < 0 || ni < 0 || nj >= blocks_per_edge || ni >= blocks_per_edge) continue;
+              refine[size_t((f * blocks_per_edge + nj) * blocks_per_edge + ni)] = 1;
+            }
+        }
+    // Fine pass: one short ray per hemisphere cell of the refined blocks.
+    rays.clear();
+    ray_cell.clear();
+    for (int f = 0; f < 6; ++f)
+      for (int bj = 0; bj < blocks_per_edge; ++bj)
+        for (int bi = 0; bi < blocks_per_edge; ++bi) {
+          if (!refine[size_t((f * blocks_per_edge + bj) * blocks_per_edge + bi)]) continue;
+          for (int dj = 0; dj < span; ++dj)
+            for (int di = 0; di < span; ++di) {
+              int cell = (f * R + bj * span + dj) * R + bi * span + di;
+              if (!test_bit(hemi, cell)) continue;
+              Vec3f d = cells.direction(cell, hash_float(options.seed, p, cell, kNearCell),
+                                        hash_float(options.seed, p, cell, kNearCell + 16));
+              if (dot(d, nrm) <= 0.0f) continue;  // below the horizon: no light from there anyway
+              rays.push_back({origin, 0.0f, d, r_near});
+              ray_cell.push_back(cell);
+            }
+        }
+    hit.resize(rays.size());
+    scene.occluded(rays.data(), rays.size(), hit.data());
+    local_near += rays.size();
+    for (size_t r = 0; r < rays.size(); ++r)
+      if (hit[r]) set_bit(blocked, ray_cell[r]);
+    // Usable corners: nothing between the point and the corner.
+    rays.clear();
+    for (uint32_t u = use_offsets[p]; u < use_offsets[p + 1]; ++u)
+      rays.push_back({origin, 0.0f, buffers[uses[u].key].position - origin, 1.0f});
+    hit.resize(rays.size());
+    scene.occluded(rays.data(), rays.size(), hit.data());
+    local_segment += rays.size();
+    for (uint32_t u = use_offsets[p]; u < use_offsets[p + 1]; ++u)
+      if (hit[u - use_offsets[p]]) uses[u].weight = 0.0f;
+  };
+
+  // Runs trace_near over the points selected by `pick`, in parallel.
+  auto trace_near_of = [&](const char* phase, const std::function<bool(size_t)>& pick) {
+    ProgressCounter counter(progress, phase, n);
     parallel_for(n, 256, [&](size_t b, size_t e) {
       enable_fast_float_mode();
       std::vector<Ray> rays;
       std::vector<int> ray_cell;
-      std::vector<uint8_t> hit;
-      std::vector<uint8_t> refine;
+      std::vector<uint8_t> hit, refine, hit_block;
       uint64_t local_near = 0, local_segment = 0, local_empty = 0, local_tests = 0;
-      for (size_t p = b; p < e; ++p) {
-        const Vec3f& nrm = points.normal[p];
-        if (octree.leaf_of(p) == UINT32_MAX) continue;
-        uint64_t* hemi = &hemisphere[p * size_t(W)];
-        uint64_t* blocked = &near_blocked[p * size_t(W)];
-        cells.hemisphere_mask(nrm, hemi);
-        const Vec3f& x = points.position[p];
-        float r_near = 0;
-        for (uint32_t u = use_offsets[p]; u < use_offsets[p + 1]; ++u) {
-          const Buffer& buf = buffers[uses[u].key];
-          r_near = std::fmax(r_near, buf.t_start + length(buf.position - x));
-        }
-        r_near = std::fmin(r_near, max_distance);
-        float offset = ray_offset_distance(x, frame.radius);
-        ++local_tests;
-        if (!bvh.any_above_horizon(x, nrm, r_near, sin_horizon, 4.0f * offset)) {
-          near_empty[p] = 1;
-          ++local_empty;
-          continue;
-        }
-        Vec3f origin = offset_ray_origin(x, nrm, frame.radius);
-        // Coarse pass: one short ray per block of span x span cells.
-        int blocks_per_edge = R / span;
-        refine.assign(size_t(6 * blocks_per_edge * blocks_per_edge), 0);
-        rays.clear();
-        ray_cell.clear();
-        for (int f = 0; f < 6; ++f)
-          for (int bj = 0; bj < blocks_per_edge; ++bj)
-            for (int bi = 0; bi < blocks_per_edge; ++bi) {
-              int cell0 = (f * R + bj * span) * R + bi * span;
-              bool any = false;
-              for (int dj = 0; dj < span; ++dj)
-                for (int di = 0; di < span; ++di) any |= test_bit(hemi, cell0 + dj * R + di);
-              if (!any) continue;
-              int block = (f * blocks_per_edge + bj) * blocks_per_edge + bi;
-              if (span == 1) {
-                refine[size_t(block)] = 1;  // no coarse level: trace every cell
-                continue;
-              }
-              Vec3f d = cells.block_direction(cell0, span, hash_float(options.seed, p, block, kNearBlock),
-                                              hash_float(options.seed, p, block, kNearBlock + 16));
-              if (dot(d, nrm) <= 0.0f) {
-                refine[size_t(block)] = 1;  // sample fell below the horizon: decide per cell
-                continue;
-              }
-              rays.push_back({origin, 0.0f, d, r_near});
-              ray_cell.push_back(block);
-            }
-        hit.resize(rays.size());
-        scene.occluded(rays.data(), rays.size(), hit.data());
-        local_near += rays.size();
-        // A block that hit is refined with its neighbours on the same face,
-        // since an occluder's edge may pass into them between samples.
-        std::vector<uint8_t> hit_block(refine.size(), 0);
-        for (size_t r = 0; r < rays.size(); ++r)
-          if (hit[r]) hit_block[size_t(ray_cell[r])] = 1;
-        if (!options.near_refine) {
-          // Coarse near field only: a hit blocks its whole block.
-          for (size_t r = 0; r < rays.size(); ++r) {
-            if (!hit[r]) continue;
-            int block = ray_cell[r], f = block / (blocks_per_edge * blocks_per_edge);
-            int bj = (block / blocks_per_edge) % blocks_per_edge, bi = block % blocks_per_edge;
-            for (int dj = 0; dj < span; ++dj)
-              for (int di = 0; di < span; ++di) set_bit(blocked, (f * R + bj * span + dj) * R + bi * span + di);
-          }
-          std::fill(hit_block.begin(), hit_block.end(), uint8_t(0));
-        }
-        for (int f = 0; f < 6; ++f)
-          for (int bj = 0; bj < blocks_per_edge; ++bj)
-            for (int bi = 0; bi < blocks_per_edge; ++bi) {
-              if (!hit_block[size_t((f * blocks_per_edge + bj) * blocks_per_edge + bi)]) continue;
-              for (int dj = -1; dj <= 1; ++dj)
-                for (int di = -1; di <= 1; ++di) {
-                  int nj = bj + dj, ni = bi + di;
-                  if (nj < 0 || ni < 0 || nj >= blocks_per_edge || ni >= blocks_per_edge) continue;
-                  refine[size_t((f * blocks_per_edge + nj) * blocks_per_edge + ni)] = 1;
-                }
-            }
-        // Fine pass: one short ray per hemisphere cell of the refined blocks.
-        rays.clear();
-        ray_cell.clear();
-        for (int f = 0; f < 6; ++f)
-          for (int bj = 0; bj < blocks_per_edge; ++bj)
-            for (int bi = 0; bi < blocks_per_edge; ++bi) {
-              if (!refine[size_t((f * blocks_per_edge + bj) * blocks_per_edge + bi)]) continue;
-              for (int dj = 0; dj < span; ++dj)
-                for (int di = 0; di < span; ++di) {
-                  int cell = (f * R + bj * span + dj) * R + bi * span + di;
-                  if (!test_bit(hemi, cell)) continue;
-                  Vec3f d = cells.direction(cell, hash_float(options.seed, p, cell, kNearCell),
-                                            hash_float(options.seed, p, cell, kNearCell + 16));
-                  if (dot(d, nrm) <= 0.0f) continue;  // below the horizon: no light from there anyway
-                  rays.push_back({origin, 0.0f, d, r_near});
-                  ray_cell.push_back(cell);
-                }
-            }
-        hit.resize(rays.size());
-        scene.occluded(rays.data(), rays.size(), hit.data());
-        local_near += rays.size();
-        for (size_t r = 0; r < rays.size(); ++r)
-          if (hit[r]) set_bit(blocked, ray_cell[r]);
-        // Usable corners: nothing between the point and the corner.
-        rays.clear();
-        for (uint32_t u = use_offsets[p]; u < use_offsets[p + 1]; ++u)
-          rays.push_back({origin, 0.0f, buffers[uses[u].key].position - origin, 1.0f});
-        hit.resize(rays.size());
-        scene.occluded(rays.data(), rays.size(), hit.data());
-        local_segment += rays.size();
-        for (uint32_t u = use_offsets[p]; u < use_offsets[p + 1]; ++u)
-          if (hit[u - use_offsets[p]]) uses[u].weight = 0.0f;
-      }
+      for (size_t p = b; p < e; ++p)
+        if (pick(p))
+          trace_near(p, rays, ray_cell, hit, refine, hit_block, local_near, local_segment, local_empty, local_tests);
       rays_near += local_near;
       rays_segment += local_segment;
       empty_count += local_empty;
       box_tests += local_tests;
       counter.add(e - b);
     });
-  }
-  stats.rays_near = rays_near;
-  stats.rays_segment = rays_segment;
-  stats.points_near_empty = empty_count;
-  stats.box_tests += box_tests;
+  };
+  trace_near_of("near field", [&](size_t p) { return is_record[p] != 0; });
   stats.seconds_near = clock.seconds();
 
   // --- Phase 4: lazy buffers ---------------------------------------------------
   // A cell is traced only if some point that uses the buffer has it in its
-  // hemisphere and its own near field open there.
+  // hemisphere (and, for a point whose near field is known, open there).
   clock.restart();
   std::vector<std::atomic<uint64_t>> needed(buffers.size() * size_t(W));
   for (auto& w : needed) w.store(0, std::memory_order_relaxed);
@@ -394,23 +450,44 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
       enable_fast_float_mode();
       std::vector<Ray> rays;
       std::vector<int> ray_cell;
-      std::vector<float> t_hit;
-      std::vector<uint32_t> tri;
+      std::vector<float> t_hit, probe_t;
+      std::vector<uint32_t> tri, probe_tri;
+      std::vector<Ray> probe_rays;
+      std::vector<uint8_t> occluded;
       uint64_t local_cells = 0;
       for (size_t bi = b; bi < e; ++bi) {
         Buffer& buf = buffers[bi];
         rays.clear();
         ray_cell.clear();
         for (int c = 0; c < cell_count; ++c) {
-          if (!test_bit(reinterpret_cast<const uint64_t*>(&needed[bi * size_t(W)]), c)) continue;
+          if (!((needed[bi * size_t(W) + size_t(c >> 6)].load(std::memory_order_relaxed) >> (c & 63)) & 1u)) continue;
           Vec3f d = cells.direction(c, hash_float(options.seed, keys[bi], c, kBufferCell),
                                     hash_float(options.seed, keys[bi], c, kBufferCell + 16));
           rays.push_back({buf.position, buf.t_start, d, buf.t_far});
           ray_cell.push_back(c);
         }
+        // Unbounded distance needs only visibility: trace most cells with the
+        // cheaper occlusion query and find hit triangles (for the inside-a-solid
+        // test) on a spread subset of kInsideProbeCells.
         t_hit.resize(rays.size());
         tri.resize(rays.size());
-        scene.intersect(rays.data(), rays.size(), t_hit.data(), tri.data());
+        if (bounded || rays.size() <= kInsideProbeCells) {
+          scene.intersect(rays.data(), rays.size(), t_hit.data(), tri.data());
+        } else {
+          size_t stride = rays.size() / kInsideProbeCells;
+          probe_rays.clear();
+          for (size_t r = 0; r < rays.size(); r += stride) probe_rays.push_back(rays[r]);
+          probe_t.resize(probe_rays.size());
+          probe_tri.resize(probe_rays.size());
+          scene.intersect(probe_rays.data(), probe_rays.size(), probe_t.data(), probe_tri.data());
+          occluded.resize(rays.size());
+          scene.occluded(rays.data(), rays.size(), occluded.data());
+          for (size_t r = 0; r < rays.size(); ++r) {
+            t_hit[r] = occluded[r] ? 1.0f : INFINITY;
+            tri[r] = UINT32_MAX;
+          }
+          for (size_t k = 0, r = 0; k < probe_rays.size(); ++k, r += stride) tri[r] = probe_tri[k];
+        }
         local_cells += rays.size();
         uint32_t back = 0;
         uint64_t* open = &open_bits[bi * size_t(W)];
@@ -419,12 +496,15 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
             set_bit(open, ray_cell[r]);
             continue;
           }
-          const auto& t = triangles[tri[r]];
-          Vec3f ng = cross(positions[t[1]] - positions[t[0]], positions[t[2]] - positions[t[0]]);
-          if (dot(ng, rays[r].direction) > 0) ++back;
+          if (tri[r] != UINT32_MAX) {
+            const auto& t = triangles[tri[r]];
+            Vec3f ng = cross(positions[t[1]] - positions[t[0]], positions[t[2]] - positions[t[0]]);
+            if (dot(ng, rays[r].direction) > 0) ++back;
+          }
           if (bounded) hit_offset[bi * size_t(cell_count) + size_t(ray_cell[r])] = rays[r].direction * t_hit[r];
         }
-        if (rays.size() >= kInsideMinCells && float(back) > kInsideFraction * float(rays.size())) {
+        size_t sampled = (bounded || rays.size() <= kInsideProbeCells) ? rays.size() : probe_rays.size();
+        if (sampled >= kInsideMinCells && float(back) > kInsideFraction * float(sampled)) {
           buf.inside = true;
           inside_count.fetch_add(1, std::memory_order_relaxed);
         }
@@ -441,60 +521,137 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
 
   // --- Phase 5: evaluate each point with its own normal ---------------------------
   // A = sum_k max(0, n.F_k) near_k sum_j w_j V_jk / sum_k max(0, n.F_k): the
-  // normalisation makes an unoccluded point read exactly 1.
+  // normalisation makes an unoccluded point read exactly 1. Also returns
+  // A_far, the same without the near field, for sharing near fields.
   clock.restart();
   std::vector<uint8_t> needs_fallback(n, 0);
-  {
-    ProgressCounter counter(progress, "evaluate", n);
+  std::vector<float> far_only(n, 1.0f);
+  auto evaluate = [&](size_t p, std::vector<std::pair<int, float>>& open_cells) {
+    const Vec3f& nrm = points.normal[p];
+    const Vec3f& x = points.position[p];
+    const uint64_t* hemi = &hemisphere[p * size_t(W)];
+    const uint64_t* blocked = &near_blocked[p * size_t(W)];
+    float weight_sum = 0;
+    for (uint32_t u = use_offsets[p]; u < use_offsets[p + 1]; ++u)
+      if (uses[u].weight > 0 && !buffers[uses[u].key].inside) weight_sum += uses[u].weight;
+    if (weight_sum < kMinWeight) {
+      needs_fallback[p] = 1;
+      return;
+    }
+    open_cells.clear();
+    float total = 0;
+    for (int c = 0; c < cell_count; ++c) {
+      if (!test_bit(hemi, c)) continue;
+      float omega = dot(nrm, cells.form_factor(c));
+      total += omega;
+      open_cells.push_back({test_bit(blocked, c) ? -1 - c : c, omega});  // negative: near-blocked
+    }
+    double a = 0, a_far = 0;
+    for (uint32_t u = use_offsets[p]; u < use_offsets[p + 1]; ++u) {
+      const CornerUse& use = uses[u];
+      const Buffer& buf = buffers[use.key];
+      if (!(use.weight > 0) || buf.inside) continue;
+      const uint64_t* open = &open_bits[size_t(use.key) * size_t(W)];
+      const Vec3f* hits = bounded ? &hit_offset[size_t(use.key) * size_t(cell_count)] : nullptr;
+      float sum = 0, sum_far = 0;
+      for (const auto& [code, omega] : open_cells) {
+        int c = code < 0 ? -1 - code : code;
+        bool far_open = test_bit(open, c) || (hits && length(buf.position + hits[c] - x) > max_distance);
+        if (!far_open) continue;
+        sum_far += omega;
+        if (code >= 0) sum += omega;
+      }
+      a += double(use.weight) * sum;
+      a_far += double(use.weight) * sum_far;
+    }
+    double norm = double(weight_sum) * total;
+    result[p] = norm > 0 ? float(a / norm) : 1.0f;
+    far_only[p] = norm > 0 ? float(a_far / norm) : 1.0f;
+  };
+  auto evaluate_of = [&](const char* phase, const std::function<bool(size_t)>& pick) {
+    ProgressCounter counter(progress, phase, n);
     parallel_for(n, 512, [&](size_t b, size_t e) {
       std::vector<std::pair<int, float>> open_cells;
       for (size_t p = b; p < e; ++p) {
-        if (octree.leaf_of(p) == UINT32_MAX) {
+        if (!pick(p)) continue;
+        if (octree.leaf_of(p) == UINT32_MAX)
           needs_fallback[p] = 1;
-          continue;
-        }
-        const Vec3f& nrm = points.normal[p];
-        const Vec3f& x = points.position[p];
-        const uint64_t* hemi = &hemisphere[p * size_t(W)];
-        const uint64_t* blocked = &near_blocked[p * size_t(W)];
-        float weight_sum = 0;
-        for (uint32_t u = use_offsets[p]; u < use_offsets[p + 1]; ++u)
-          if (uses[u].weight > 0 && !buffers[uses[u].key].inside) weight_sum += uses[u].weight;
-        if (weight_sum < kMinWeight) {
-          needs_fallback[p] = 1;
-          continue;
-        }
-        open_cells.clear();
-        float total = 0;
-        for (int c = 0; c < cell_count; ++c) {
-          if (!test_bit(hemi, c)) continue;
-          float omega = dot(nrm, cells.form_factor(c));
-          total += omega;
-          if (!test_bit(blocked, c)) open_cells.push_back({c, omega});
-        }
-        double a = 0;
-        for (uint32_t u = use_offsets[p]; u < use_offsets[p + 1]; ++u) {
-          const CornerUse& use = uses[u];
-          const Buffer& buf = buffers[use.key];
-          if (!(use.weight > 0) || buf.inside) continue;
-          const uint64_t* open = &open_bits[size_t(use.key) * size_t(W)];
-          float sum = 0;
-          if (!bounded) {
-            for (const auto& [c, omega] : open_cells)
-              if (test_bit(open, c)) sum += omega;
-          } else {
-            const Vec3f* hits = &hit_offset[size_t(use.key) * size_t(cell_count)];
-            for (const auto& [c, omega] : open_cells)
-              if (test_bit(open, c) || length(buf.position + hits[c] - x) > max_distance) sum += omega;
-          }
-          a += double(use.weight) * sum;
-        }
-        result[p] = total > 0 ? float(a / (double(weight_sum) * total)) : 1.0f;
+        else
+          evaluate(p, open_cells);
       }
       counter.add(e - b);
     });
-  }
+  };
+  evaluate_of("evaluate", [&](size_t p) { return is_record[p] != 0 || octree.leaf_of(p) == UINT32_MAX; });
+
+  // Non-records: the near-field factor A / A_far of the records within their
+  // rings, when those agree (spread below near_share_spread) and face the same
+  // way; otherwise their own near field.
+  std::vector<uint8_t> shared(n, 0);
+  std::vector<float> shared_factor(n, 1.0f);
+  const float share_cos = std::cos(kShareNormalDegrees * kPi / 180.0f);
+  parallel_for(n, 1024, [&](size_t b, size_t e) {
+    std::vector<uint32_t> ring, frontier, next_frontier;
+    for (size_t p = b; p < e; ++p) {
+      if (is_record[p] || octree.leaf_of(p) == UINT32_MAX || options.near_share_rings <= 0) continue;
+      // Records within near_share_rings rings (breadth-first, small).
+      ring.assign(1, uint32_t(p));
+      frontier.assign(1, uint32_t(p));
+      for (int r = 0; r < options.near_share_rings; ++r) {
+        next_frontier.clear();
+        for (uint32_t q : frontier)
+          for (uint32_t i = points.neighbor_offsets[q]; i < points.neighbor_offsets[q + 1]; ++i) {
+            uint32_t m = points.neighbors[i];
+            if (std::find(ring.begin(), ring.end(), m) != ring.end()) continue;
+            ring.push_back(m);
+            next_frontier.push_back(m);
+          }
+        frontier.swap(next_frontier);
+      }
+      double wsum = 0, fsum = 0;
+      float lo = INFINITY, hi = -INFINITY;
+      int agreeing = 0;
+      for (uint32_t q : ring) {
+        if (!is_record[q] || needs_fallback[q]) continue;
+        if (dot(points.normal[q], points.normal[p]) < share_cos) continue;
+        float factor = far_only[q] > kMinFarForFactor ? result[q] / far_only[q] : 1.0f;
+        factor = std::clamp(factor, 0.0f, 1.0f);
+        if (far_only[q] <= kMinFarForFactor && result[q] < far_only[q]) factor = 0.0f;
+        double w = 1.0 / (double(length(points.position[q] - points.position[p])) + 1e-30);
+        wsum += w;
+        fsum += w * factor;
+        ++agreeing;
+        lo = std::fmin(lo, factor);
+        hi = std::fmax(hi, factor);
+      }
+      if (agreeing >= kShareMinRecords && hi - lo <= options.near_share_spread) {
+        shared[p] = 1;
+        shared_factor[p] = float(fsum / wsum);
+      }
+    }
+  });
+  uint64_t shared_count = 0;
+  for (size_t p = 0; p < n; ++p) shared_count += shared[p];
+  stats.points_near_shared = shared_count;
   stats.seconds_evaluate = clock.seconds();
+
+  // Points that could not share trace their own near field; the buffers hold
+  // every cell of their hemisphere already, since their near field was unknown.
+  clock.restart();
+  auto own_near = [&](size_t p) {
+    return !is_record[p] && !shared[p] && octree.leaf_of(p) != UINT32_MAX;
+  };
+  trace_near_of("near field", own_near);
+  stats.seconds_near += clock.seconds();
+  clock.restart();
+  evaluate_of("evaluate", [&](size_t p) { return !is_record[p] && octree.leaf_of(p) != UINT32_MAX; });
+  for (size_t p = 0; p < n; ++p)
+    if (shared[p] && !needs_fallback[p]) result[p] = far_only[p] * shared_factor[p];
+  stats.rays_near = rays_near;
+  stats.rays_segment = rays_segment;
+  stats.points_near_empty = empty_count;
+  stats.box_tests += box_tests;
+  stats.seconds_evaluate += clock.seconds();
 
   // --- Phase 6: fallback -----------------------------------------------------------
   clock.restart();

@@ -32,7 +32,8 @@ struct CacheOptions {
   float refine_facing = 0.0f;      // ... on a surface turned against the point's (normals' dot below this)
   float horizon_degrees = 3.0f; // near-field geometry lower than this elevation is ignored (<= sin^2 = 0.3% error)
   uint32_t fallback_rays = 256; // Monte Carlo rays for points no corner serves
-  bool near_refine = true;      // refine near-field blocks of 2 x 2 cells that a coarse ray hits
+  int near_share_rings = 2;     // near fields shared over this many mesh rings (0 = every point its own)
+  float near_share_spread = 0.05f;  // ... when the records' near factors differ by at most this
   uint64_t seed = 0;
   float max_distance = INFINITY;  // D in scene units
 };
@@ -52,6 +53,7 @@ struct CacheStats {
   uint64_t rays_fallback = 0;             // Monte Carlo rays of fallback points
   uint64_t points = 0;
   uint64_t points_near_empty = 0;         // near field empty by the box test: no near rays
+  uint64_t points_near_shared = 0;        // near field interpolated from neighbouring records
   uint64_t points_fallback = 0;           // no usable corner: traced directly
   uint64_t points_without_normal = 0;     // baked over the sphere by Monte Carlo
   uint64_t box_tests = 0;                 // box visibility tests run (refinement + near field)

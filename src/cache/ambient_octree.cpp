@@ -28,7 +28,7 @@ uint64_t spread3(uint32_t v) {
 // Representative points of a node for the multi-surface test: a few spread
 // over its Morton-ordered range (testing every point would cost as much as
 // the bake).
-constexpr uint32_t kRepresentatives = 4;
+constexpr uint32_t kRepresentatives = 2;
 
 }  // namespace
 

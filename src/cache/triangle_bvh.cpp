@@ -179,7 +179,7 @@ bool TriangleBvh::any_in_box_front(const Box3f& box, const Vec3f& p, const Vec3f
 }
 
 bool TriangleBvh::any_above_horizon(const Vec3f& p, const Vec3f& n, float radius, float sin_elevation,
-                                    float tolerance) const {
+                                    float tolerance, uint32_t max_nodes) const {
   if (nodes_.empty()) return false;
   Box3f region{p - Vec3f(radius, radius, radius), p + Vec3f(radius, radius, radius)};
   float np = dot(n, p);
@@ -187,7 +187,9 @@ bool TriangleBvh::any_above_horizon(const Vec3f& p, const Vec3f& n, float radius
   uint32_t stack[64];
   int top = 0;
   stack[top++] = 0;
+  uint32_t visited = 0;
   while (top) {
+    if (++visited > max_nodes) return true;
     const Node& node = nodes_[stack[--top]];
     if (!overlaps(node.lo, node.hi, region)) continue;
     // Highest rise in the node minus the least distance penalty: an upper bound.

@@ -39,7 +39,9 @@ class TriangleBvh {
   // sin^2 of that of the cosine-weighted hemisphere). Conservative for nodes;
   // for a triangle it tests the clipped polygon's vertices and the point of
   // the triangle nearest to p.
-  bool any_above_horizon(const Vec3f& p, const Vec3f& n, float radius, float sin_elevation, float tolerance) const;
+  // Gives up after visiting `max_nodes` nodes and answers true (not known empty).
+  bool any_above_horizon(const Vec3f& p, const Vec3f& n, float radius, float sin_elevation, float tolerance,
+                         uint32_t max_nodes = UINT32_MAX) const;
 
   size_t node_count() const { return nodes_.size(); }
 

@@ -53,7 +53,8 @@ int main(int argc, char** argv) {
   app.add_option("--tol", o.refine_tolerance);
   app.add_option("--facing", o.refine_facing);
   app.add_option("--horizon", o.horizon_degrees);
-  app.add_option("--near-refine", o.near_refine);
+  app.add_option("--rings", o.near_share_rings);
+  app.add_option("--spread", o.near_share_spread);
   app.add_option("--ref-rays", ref_rays);
   app.add_option("--subset", subset_size);
   app.add_option("--mc-rays", mc_rays)->delimiter(',');
@@ -115,9 +116,9 @@ int main(int argc, char** argv) {
   fmt::print("  boxes {} (max depth {}), buffers {} (inside {}), cells {}/{} ({:.1f}%), box tests {}\n", s.boxes,
              s.max_depth, s.buffers, s.buffers_inside, s.cells_traced, s.cells_possible,
              100.0 * s.cells_traced / std::max<uint64_t>(1, s.cells_possible), s.box_tests);
-  fmt::print("  rays/pt: buffer {:.1f} near {:.1f} segment {:.1f} fallback {:.1f}; near-empty {:.1f}%, fallback pts {}\n",
+  fmt::print("  rays/pt: buffer {:.1f} near {:.1f} segment {:.1f} fallback {:.1f}; near-empty {:.1f}%, shared {:.1f}%, fallback pts {}\n",
              double(s.rays_buffer) / pts.size(), double(s.rays_near) / pts.size(), double(s.rays_segment) / pts.size(),
-             double(s.rays_fallback) / pts.size(), 100.0 * s.points_near_empty / pts.size(), s.points_fallback);
+             double(s.rays_fallback) / pts.size(), 100.0 * s.points_near_empty / pts.size(), 100.0 * s.points_near_shared / pts.size(), s.points_fallback);
   fmt::print("  seconds: octree {:.3f} gather {:.3f} near {:.3f} buffers {:.3f} evaluate {:.3f} fallback {:.3f}\n",
              s.seconds_octree, s.seconds_gather, s.seconds_near, s.seconds_buffers, s.seconds_evaluate,
              s.seconds_fallback);
