@@ -63,8 +63,6 @@ BakeSummary run_bake(const BakeJob& job) {
     ensure_not_same_file(job.input, job.report_path);
     ensure_writable_target(job.report_path);
   }
-  if (job.method == BakeMethod::cache)
-    throw Error(ErrorCode::usage, "--method cache is not available in this build yet; use --method mc");
 
   ThreadLimit limit(job.threads);
   BakeSummary summary;
@@ -90,10 +88,21 @@ BakeSummary run_bake(const BakeJob& job) {
   MonteCarloOptions mc = job.monte_carlo;
   summary.max_distance = job.distance.resolve(summary.check.bounds.diagonal());
   mc.max_distance = float(summary.max_distance);
-  MonteCarloStats stats;
-  std::vector<float> accessibility = bake_monte_carlo(*scene, scene->frame(), points, mc, job.progress, &stats);
-  summary.rays_traced = stats.rays_traced;
-  summary.method_stats["points_without_normal"] = double(stats.points_without_normal);
+  std::vector<float> accessibility;
+  if (job.method == BakeMethod::cache) {
+    CacheOptions cache = job.cache;
+    cache.seed = mc.seed;
+    cache.max_distance = mc.max_distance;
+    CacheStats stats;
+    accessibility = bake_cache(*scene, points, cache, job.progress, &stats);
+    summary.rays_traced = stats.rays_total();
+    summary.method_stats = stats.as_map();
+  } else {
+    MonteCarloStats stats;
+    accessibility = bake_monte_carlo(*scene, scene->frame(), points, mc, job.progress, &stats);
+    summary.rays_traced = stats.rays_traced;
+    summary.method_stats["points_without_normal"] = double(stats.points_without_normal);
+  }
   summary.seconds.bake = clock.seconds();
   double sum = 0;
   for (float a : accessibility) sum += a;
@@ -103,7 +112,11 @@ BakeSummary run_bake(const BakeJob& job) {
   MeshWriteOptions write_options;
   write_options.ascii = job.ascii;
   write_options.comment = std::string("aobox ") + AOBOX_VERSION + " method=" + to_string(job.method) +
-                          " rays=" + std::to_string(mc.rays) + " seed=" + std::to_string(mc.seed);
+                          (job.method == BakeMethod::cache
+                               ? " box-size=" + std::to_string(job.cache.box_size) +
+                                     " buffer-res=" + std::to_string(job.cache.buffer_resolution)
+                               : " rays=" + std::to_string(mc.rays)) +
+                          " seed=" + std::to_string(mc.seed);
   write_baked_mesh(job.output, mesh, normals, accessibility, write_options);
   summary.seconds.write = clock.seconds();
   return summary;

@@ -10,6 +10,7 @@
 
 #include "core/progress.h"
 #include "mesh/mesh_check.h"
+#include "cache/ambient_cache.h"
 #include "reference/monte_carlo.h"
 #include "subdivision/subdivision.h"
 
@@ -34,6 +35,7 @@ struct BakeJob {
   std::string report_path;        // optional JSON report
   BakeMethod method = BakeMethod::monte_carlo;
   MonteCarloOptions monte_carlo;  // rays, seed (max_distance is set from `distance`)
+  CacheOptions cache;             // --method cache: preset and overrides (seed, max_distance set from the job)
   DistanceSpec distance;
   int threads = 0;                // 0 = all hardware threads
   bool ascii = false;

@@ -2,6 +2,8 @@
 
 #include <CLI/CLI.hpp>
 #include <fmt/core.h>
+#include <algorithm>
+#include <map>
 #include <memory>
 
 #include "bake/bake_job.h"
@@ -9,6 +11,40 @@
 #include "output/atomic_file.h"
 
 namespace aobox::cli {
+
+namespace {
+double stat(const std::map<std::string, double>& m, const std::string& key) {
+  auto it = m.find(key);
+  return it == m.end() ? 0.0 : it->second;
+}
+
+// What the cache computed and what it left out because the scene did not need it.
+void print_cache_stats(const std::map<std::string, double>& m) {
+  double points = std::max(1.0, stat(m, "points"));
+  std::string depths;
+  for (const auto& [key, value] : m)
+    if (key.rfind("boxes_depth_", 0) == 0) depths += (depths.empty() ? "" : ", ") + key.substr(12) + ":" + fmt::format("{:g}", value);
+  fmt::print(stderr, "aobox cache: {:g} boxes (per depth {}), {:g} buffers ({:g} inside solids)\n", stat(m, "boxes"),
+             depths, stat(m, "buffers"), stat(m, "buffers_inside_solid"));
+  fmt::print(stderr, "aobox cache: cells traced {:g} of {:g} possible ({:.1f}%)\n", stat(m, "cells_traced"),
+             stat(m, "cells_possible"), 100.0 * stat(m, "cells_traced") / std::max(1.0, stat(m, "cells_possible")));
+  fmt::print(stderr,
+             "aobox cache: rays per point: buffer cells {:.1f}, near field {:.1f}, corner tests {:.1f}, fallback "
+             "{:.1f}; box tests {:g}\n",
+             stat(m, "rays_buffer") / points, stat(m, "rays_near") / points, stat(m, "rays_segment") / points,
+             stat(m, "rays_fallback") / points, stat(m, "box_tests"));
+  fmt::print(stderr,
+             "aobox cache: points with empty near field {:.1f}%, near field shared {:.1f}%, fallback points {:g}, "
+             "without normal {:g}\n",
+             100.0 * stat(m, "points_near_empty") / points, 100.0 * stat(m, "points_near_shared") / points,
+             stat(m, "points_fallback"), stat(m, "points_without_normal"));
+  fmt::print(stderr,
+             "aobox cache: seconds: octree {:.3f}, gather {:.3f}, near field {:.3f}, buffers {:.3f}, evaluate {:.3f}, "
+             "fallback {:.3f}\n",
+             stat(m, "seconds_octree"), stat(m, "seconds_gather"), stat(m, "seconds_near"), stat(m, "seconds_buffers"),
+             stat(m, "seconds_evaluate"), stat(m, "seconds_fallback"));
+}
+}  // namespace
 
 bool want_progress(const CommonFlags& common) { return !common.quiet && ::isatty(STDERR_FILENO); }
 
@@ -19,6 +55,9 @@ void add_bake_command(CLI::App& app, const CommonFlags& common, Runners& runners
     std::string distance;
     int subdivide = 0;
     SubdivisionCliArgs subdivision;
+    std::string quality = "default";
+    float box_size = 0;     // 0 = the preset's
+    int buffer_res = 0;     // 0 = the preset's
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand("bake", "Bake per-vertex accessibility into a PLY or OBJ mesh");
@@ -43,6 +82,15 @@ void add_bake_command(CLI::App& app, const CommonFlags& common, Runners& runners
       ->check(CLI::Range(0, kMaxSubdivisionLevels))
       ->capture_default_str();
   add_subdivision_options(*cmd, args->subdivision);
+  cmd->add_option("--quality", args->quality, "Cache preset: fast, default or accurate (docs/cache.md)")
+      ->check(CLI::IsMember({"fast", "default", "accurate"}))
+      ->capture_default_str();
+  cmd->add_option("--box-size", args->box_size,
+                  "Cache: largest ambient box edge in local point spacings (4..32; overrides the preset)")
+      ->check(CLI::Range(4.0f, 32.0f));
+  cmd->add_option("--buffer-res", args->buffer_res,
+                  "Cache: occlusion buffer cells per cube face edge (2..16; overrides the preset)")
+      ->check(CLI::Range(2, 16));
 
   runners.push_back([cmd, args, &common]() -> int {
     if (!*cmd) return -1;
@@ -50,6 +98,9 @@ void add_bake_command(CLI::App& app, const CommonFlags& common, Runners& runners
     job.method = args->method == "cache" ? BakeMethod::cache : BakeMethod::monte_carlo;
     job.distance = parse_distance(args->distance);
     job.subdivision = args->subdivision.resolve(args->subdivide);
+    job.cache = cache_preset(args->quality);
+    if (args->box_size > 0) job.cache.box_size = args->box_size;
+    if (args->buffer_res > 0) job.cache.buffer_resolution = args->buffer_res;
     if (want_progress(common)) job.progress = make_terminal_progress_bar();
     BakeSummary s = run_bake(job);
     if (!job.report_path.empty()) write_text_file(job.report_path, bake_report_json(job, s));
@@ -63,6 +114,7 @@ void add_bake_command(CLI::App& app, const CommonFlags& common, Runners& runners
                  s.check.vertices, s.check.faces, s.rays_traced, s.seconds.load, s.seconds.build, s.seconds.bake,
                  s.seconds.write, s.mean_accessibility);
     if (common.verbose && job.subdivision.levels > 0) print_subdivision_stats(job.input, s.subdivision);
+    if (common.verbose && job.method == BakeMethod::cache) print_cache_stats(s.method_stats);
     return 0;
   });
 }
