@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <memory>
 #include <string>
 #include <vector>
@@ -182,20 +183,37 @@ const char* mode_name(TraceMode mode) {
   return "?";
 }
 
+// CPU seconds used so far by all threads of this process.
+double process_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+
 // One bake per iteration; the seed changes per iteration so no two
 // iterations trace identical rays (no cache-warm repeats).
+//
+// items_per_second is rays per second of wall time: what a user waits for.
+// rays_per_cpu_s is rays per CPU second summed over all threads: on a machine
+// shared with other work it is far less disturbed by preemption than wall
+// time (a preempted thread uses no CPU while it waits), so comparing it with
+// items_per_second / threads shows whether a run was disturbed.
 template <typename Bake>
 void run(benchmark::State& state, int threads, size_t point_count, uint32_t rays, Bake bake) {
   ThreadLimit limit(threads);
   uint64_t seed = 0;
+  double cpu_start = process_cpu_seconds();
   for (auto _ : state) {
     std::vector<float> a = bake(seed++);
     benchmark::DoNotOptimize(a.data());
     benchmark::ClobberMemory();
   }
-  state.SetItemsProcessed(int64_t(state.iterations()) * int64_t(point_count) * rays);
+  double cpu_seconds = process_cpu_seconds() - cpu_start;
+  double total_rays = double(state.iterations()) * double(point_count) * rays;
+  state.SetItemsProcessed(int64_t(total_rays));
   state.counters["threads"] = double(limit.threads());
   state.counters["rays_per_iter"] = double(point_count) * rays;
+  state.counters["rays_per_cpu_s"] = cpu_seconds > 0 ? total_rays / cpu_seconds : 0.0;
 }
 
 // Every mode must trace the same rays as the plain baseline: same answer per
