@@ -222,7 +222,7 @@ TEST(Subdivision, UnreferencedVerticesAreKeptInPlace) {
     o.limit = limit;
     SubdivisionStats stats;
     Mesh out = subdivide(m, o, &stats);
-    EXPECT_EQ(out.vertex_count(), 11u);  // 10 + the isolated one
+    EXPECT_EQ(out.vertex_count(), 11u);             // 10 + the isolated one
     EXPECT_EQ(out.positions[4], (Vec3d{5, 5, 5}));  // vertex children of vertices come first
     if (limit) {
       EXPECT_EQ(out.file_normals[4], Vec3f{});  // no surface, no normal
@@ -325,7 +325,8 @@ TEST(Subdivision, CubeKeepsItsUvSeams) {
     int chart = -1;
     for (int k = 0; k < 6 && chart < 0; ++k) {
       bool all = true;
-      for (uint32_t c = out.face_offsets[f]; c < out.face_offsets[f + 1]; ++c) all &= inside(charts[k], corner_uv(out, c));
+      for (uint32_t c = out.face_offsets[f]; c < out.face_offsets[f + 1]; ++c)
+        all &= inside(charts[k], corner_uv(out, c));
       if (all) chart = k;
     }
     ASSERT_GE(chart, 0) << "face " << f << " spans charts";
@@ -333,7 +334,8 @@ TEST(Subdivision, CubeKeepsItsUvSeams) {
     for (uint32_t c = out.face_offsets[f]; c < out.face_offsets[f + 1]; ++c) {
       Vec2f uv = corner_uv(out, c);
       Rect& r = covered[chart];
-      r.u0 = std::min(r.u0, uv.u), r.v0 = std::min(r.v0, uv.v), r.u1 = std::max(r.u1, uv.u), r.v1 = std::max(r.v1, uv.v);
+      r.u0 = std::min(r.u0, uv.u), r.v0 = std::min(r.v0, uv.v), r.u1 = std::max(r.u1, uv.u),
+      r.v1 = std::max(r.v1, uv.v);
     }
   }
   for (int k = 0; k < 6; ++k) {
@@ -359,7 +361,8 @@ TEST(Subdivision, FacesWithoutUvsStayWithout) {
   for (size_t c = 0; c < m.corner_count(); ++c) {
     bool with_uv = c < 8;
     m.corner_texcoord.push_back(with_uv ? int32_t(m.texcoords.size()) : -1);
-    if (with_uv) m.texcoords.push_back({float(m.positions[m.face_vertices[c]].x), float(m.positions[m.face_vertices[c]].y)});
+    if (with_uv)
+      m.texcoords.push_back({float(m.positions[m.face_vertices[c]].x), float(m.positions[m.face_vertices[c]].y)});
   }
   Mesh out = subdivide(m, options(1));
   ASSERT_EQ(out.face_count(), 16u);
@@ -403,7 +406,7 @@ TEST(Subdivision, CatmullClarkCubeLimitSurface) {
       EXPECT_LE(r, r_max + 1e-12) << "vertex " << v;
       EXPECT_LE(max_component(abs(p)), face_limit + 1e-12);
       EXPECT_NEAR(length(n), 1.0, 1e-6);
-      EXPECT_GT(dot(n, p / r), 0.95) << "vertex " << v;  // outward and nearly radial on this blob
+      EXPECT_GT(dot(n, p / r), 0.95) << "vertex " << v;                 // outward and nearly radial on this blob
       EXPECT_GT(dot(n, Vec3d(face_based[v])), 0.95) << "vertex " << v;  // agrees with the refined faces
       Vec3d a = abs(p);
       if (a.x < 1e-12 && a.y < 1e-12) {
@@ -491,8 +494,8 @@ TEST(Subdivision, IndicesOutOfRangeAreRejected) {
 }
 
 TEST(Subdivision, NamesRoundTrip) {
-  for (auto s : {SubdivisionScheme::automatic, SubdivisionScheme::loop, SubdivisionScheme::catmark,
-                 SubdivisionScheme::bilinear})
+  for (auto s :
+       {SubdivisionScheme::automatic, SubdivisionScheme::loop, SubdivisionScheme::catmark, SubdivisionScheme::bilinear})
     EXPECT_EQ(parse_subdivision_scheme(to_string(s)), s);
   for (auto b : {SubdivisionBoundary::edge, SubdivisionBoundary::corner, SubdivisionBoundary::none})
     EXPECT_EQ(parse_subdivision_boundary(to_string(b)), b);
@@ -529,9 +532,9 @@ TEST(Subdivision, BakeUnderSubdividedCubeConvergesToTheLimitBounds) {
     errors.push_back(band_error(a));
     if (levels > 0) EXPECT_LT(errors[levels], errors[levels - 1] + noise) << "level " << levels << " A " << a;
   }
-  EXPECT_GT(errors[0], 0.2);          // the cube is far from the limit
+  EXPECT_GT(errors[0], 0.2);            // the cube is far from the limit
   EXPECT_LT(errors[4], errors[1] / 4);  // subdivision matters, and converges
-  EXPECT_LT(errors[4], noise);  // inside the band at level 4
+  EXPECT_LT(errors[4], noise);          // inside the band at level 4
   // On the limit surface (with --limit) the mesh is inscribed: within the band.
   SubdivisionOptions limit = options(4);
   limit.limit = true;
@@ -593,8 +596,8 @@ TEST(SubdivisionCli, SubdivideWritesTheRefinedMesh) {
   }
   // UVs survive in OBJ output (cellar: a real lightmap set).
   std::string uv_out = dir + "/cellar1.obj";
-  ASSERT_EQ(run(dir, std::string("subdivide ") + AOBOX_MESHES + "/cellar.obj -o " + uv_out + " --levels 1 -q").exit_code,
-            0);
+  ASSERT_EQ(
+      run(dir, std::string("subdivide ") + AOBOX_MESHES + "/cellar.obj -o " + uv_out + " --levels 1 -q").exit_code, 0);
   Mesh cellar = read_mesh(std::string(AOBOX_MESHES) + "/cellar.obj"), refined = read_mesh(uv_out);
   EXPECT_EQ(refined.face_count(), 4 * cellar.face_count());
   ASSERT_TRUE(refined.has_texcoords());

@@ -1,9 +1,10 @@
 // The library-free part of subdivision: names, the automatic scheme, the face
 // count prediction and the checks made before OpenSubdiv allocates anything.
+#include "subdivision/subdivision.h"
+
 #include <limits>
 
 #include "core/error.h"
-#include "subdivision/subdivision.h"
 
 namespace aobox {
 
@@ -29,26 +30,33 @@ size_t non_triangle_faces(const Mesh& mesh) {
 
 const char* to_string(SubdivisionScheme scheme) {
   switch (scheme) {
-    case SubdivisionScheme::automatic: return "auto";
-    case SubdivisionScheme::loop: return "loop";
-    case SubdivisionScheme::catmark: return "catmark";
-    case SubdivisionScheme::bilinear: return "bilinear";
+    case SubdivisionScheme::automatic:
+      return "auto";
+    case SubdivisionScheme::loop:
+      return "loop";
+    case SubdivisionScheme::catmark:
+      return "catmark";
+    case SubdivisionScheme::bilinear:
+      return "bilinear";
   }
   return "unknown";
 }
 
 const char* to_string(SubdivisionBoundary boundary) {
   switch (boundary) {
-    case SubdivisionBoundary::edge: return "edge";
-    case SubdivisionBoundary::corner: return "corner";
-    case SubdivisionBoundary::none: return "none";
+    case SubdivisionBoundary::edge:
+      return "edge";
+    case SubdivisionBoundary::corner:
+      return "corner";
+    case SubdivisionBoundary::none:
+      return "none";
   }
   return "unknown";
 }
 
 SubdivisionScheme parse_subdivision_scheme(const std::string& name) {
-  for (SubdivisionScheme s : {SubdivisionScheme::automatic, SubdivisionScheme::loop, SubdivisionScheme::catmark,
-                              SubdivisionScheme::bilinear})
+  for (SubdivisionScheme s :
+       {SubdivisionScheme::automatic, SubdivisionScheme::loop, SubdivisionScheme::catmark, SubdivisionScheme::bilinear})
     if (name == to_string(s)) return s;
   throw Error(ErrorCode::usage, "unknown subdivision scheme '" + name + "' (auto, loop, catmark or bilinear)");
 }
@@ -81,8 +89,8 @@ void check_subdivision(const Mesh& mesh, const SubdivisionOptions& options, cons
                                       std::to_string(options.levels));
   if (options.max_faces < 1 || options.max_faces > kMaxSubdividedFacesCeiling)
     throw Error(ErrorCode::usage, "the subdivision face limit must be 1.." +
-                                      std::to_string(kMaxSubdividedFacesCeiling) +
-                                      " (32-bit corner indices), got " + std::to_string(options.max_faces));
+                                      std::to_string(kMaxSubdividedFacesCeiling) + " (32-bit corner indices), got " +
+                                      std::to_string(options.max_faces));
   if (options.levels == 0) return;
 
   if (mesh.face_offsets.empty() || mesh.face_offsets.front() != 0 || mesh.face_offsets.back() != mesh.corner_count())
@@ -97,8 +105,7 @@ void check_subdivision(const Mesh& mesh, const SubdivisionOptions& options, cons
     if (mesh.face_vertices[c] >= mesh.vertex_count())
       throw Error(ErrorCode::invalid_input,
                   prefixed(source_name, "a face refers to vertex " + std::to_string(mesh.face_vertices[c]) +
-                                            ", but the mesh has " + std::to_string(mesh.vertex_count()) +
-                                            " vertices"));
+                                            ", but the mesh has " + std::to_string(mesh.vertex_count()) + " vertices"));
   }
   if (mesh.has_texcoords()) {
     if (mesh.corner_texcoord.size() != mesh.corner_count())
@@ -119,12 +126,12 @@ void check_subdivision(const Mesh& mesh, const SubdivisionOptions& options, cons
   uint64_t faces = predicted_face_count(mesh, scheme, options.levels);
   if (faces > options.max_faces) {
     std::string count = faces == std::numeric_limits<uint64_t>::max() ? "more than 1.8e19" : std::to_string(faces);
-    throw Error(ErrorCode::usage,
-                prefixed(source_name, std::to_string(options.levels) + " levels of " + to_string(scheme) +
-                                          " subdivision would make " + count + " faces (from " +
-                                          std::to_string(mesh.face_count()) + "), above the limit of " +
-                                          std::to_string(options.max_faces) +
-                                          " faces; use fewer levels or raise the limit (--max-faces)"));
+    throw Error(
+        ErrorCode::usage,
+        prefixed(source_name,
+                 std::to_string(options.levels) + " levels of " + to_string(scheme) + " subdivision would make " +
+                     count + " faces (from " + std::to_string(mesh.face_count()) + "), above the limit of " +
+                     std::to_string(options.max_faces) + " faces; use fewer levels or raise the limit (--max-faces)"));
   }
 }
 

@@ -26,7 +26,7 @@ enum class SubdivisionScheme { automatic, loop, catmark, bilinear };
 //   none:   faces at the boundary are not part of the surface (OpenSubdiv's holes) and are dropped
 enum class SubdivisionBoundary { edge, corner, none };
 
-const char* to_string(SubdivisionScheme scheme);  // "auto", "loop", "catmark", "bilinear"
+const char* to_string(SubdivisionScheme scheme);      // "auto", "loop", "catmark", "bilinear"
 const char* to_string(SubdivisionBoundary boundary);  // "edge", "corner", "none"
 // Throw aobox::Error (usage) on an unknown name.
 SubdivisionScheme parse_subdivision_scheme(const std::string& name);
@@ -35,9 +35,10 @@ SubdivisionBoundary parse_subdivision_boundary(const std::string& name);
 // Each level multiplies the face count by about 4, so 8 levels turn one face
 // into 65 536; more than that is always a mistake rather than a mesh.
 constexpr int kMaxSubdivisionLevels = 8;
-// Default face limit of the refined mesh. Measured peak memory is about
-// 0.4 kB per refined face (OpenSubdiv topology of all levels plus the output
-// mesh, docs/subdivision.md), so 50 M faces is about 20 GB before baking.
+// Default face limit of the refined mesh. The measured peak memory of the
+// subdivision step is 155 (Loop) to 385 (Catmull-Clark with limit) bytes per
+// refined face (docs/subdivision.md), so 50 M faces take 8 to 19 GB before
+// the bake builds its scene.
 constexpr uint64_t kDefaultMaxSubdividedFaces = 50'000'000;
 // Hard ceiling for max_faces: aobox::Mesh and OpenSubdiv index corners with
 // 32-bit integers, and a quad mesh has 4 corners per face (2^31 / 4 > 500 M).
@@ -47,7 +48,7 @@ struct SubdivisionOptions {
   int levels = 0;  // 0 = off
   SubdivisionScheme scheme = SubdivisionScheme::automatic;
   SubdivisionBoundary boundary = SubdivisionBoundary::corner;
-  bool limit = false;  // move vertices onto the limit surface, store limit normals
+  bool limit = false;                               // move vertices onto the limit surface, store limit normals
   uint64_t max_faces = kDefaultMaxSubdividedFaces;  // refuse (before allocating) above this
 };
 
@@ -61,12 +62,12 @@ struct SubdivisionLevelStats {
 
 struct SubdivisionStats {
   SubdivisionScheme scheme = SubdivisionScheme::automatic;  // as resolved (never automatic after a run)
-  std::vector<SubdivisionLevelStats> levels;                 // 1 .. options.levels
+  std::vector<SubdivisionLevelStats> levels;                // 1 .. options.levels
   double topology_seconds = 0;  // OpenSubdiv's factory and RefineUniform (all levels at once)
   double limit_seconds = 0;     // limit positions and normals (0 without --limit)
   double output_seconds = 0;    // copying the last level into the output mesh
   double total_seconds = 0;
-  size_t peak_bytes = 0;        // estimate: every level held by the refiner plus the largest later stage
+  size_t peak_bytes = 0;              // estimate: every level held by the refiner plus the largest later stage
   size_t limit_normal_fallbacks = 0;  // limit normals unusable or against the faces; face normals used
   std::vector<std::string> warnings;  // OpenSubdiv's warnings, verbatim
 };

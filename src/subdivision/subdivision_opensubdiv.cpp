@@ -108,17 +108,23 @@ struct Uv {
 
 Sdc::SchemeType sdc_scheme(SubdivisionScheme scheme) {
   switch (scheme) {
-    case SubdivisionScheme::loop: return Sdc::SCHEME_LOOP;
-    case SubdivisionScheme::bilinear: return Sdc::SCHEME_BILINEAR;
-    default: return Sdc::SCHEME_CATMARK;
+    case SubdivisionScheme::loop:
+      return Sdc::SCHEME_LOOP;
+    case SubdivisionScheme::bilinear:
+      return Sdc::SCHEME_BILINEAR;
+    default:
+      return Sdc::SCHEME_CATMARK;
   }
 }
 
 Sdc::Options::VtxBoundaryInterpolation sdc_boundary(SubdivisionBoundary boundary) {
   switch (boundary) {
-    case SubdivisionBoundary::edge: return Sdc::Options::VTX_BOUNDARY_EDGE_ONLY;
-    case SubdivisionBoundary::none: return Sdc::Options::VTX_BOUNDARY_NONE;
-    default: return Sdc::Options::VTX_BOUNDARY_EDGE_AND_CORNER;
+    case SubdivisionBoundary::edge:
+      return Sdc::Options::VTX_BOUNDARY_EDGE_ONLY;
+    case SubdivisionBoundary::none:
+      return Sdc::Options::VTX_BOUNDARY_NONE;
+    default:
+      return Sdc::Options::VTX_BOUNDARY_EDGE_AND_CORNER;
   }
 }
 
@@ -243,8 +249,7 @@ Mesh subdivide(const Mesh& mesh, const SubdivisionOptions& options, SubdivisionS
   // boundaries), so charts keep their outline and never grow into each other.
   sdc.SetFVarLinearInterpolation(Sdc::Options::FVAR_LINEAR_BOUNDARIES);
   using Factory = Far::TopologyRefinerFactory<Far::TopologyDescriptor>;
-  std::unique_ptr<Far::TopologyRefiner> refiner(
-      Factory::Create(desc, Factory::Options(sdc_scheme(stats.scheme), sdc)));
+  std::unique_ptr<Far::TopologyRefiner> refiner(Factory::Create(desc, Factory::Options(sdc_scheme(stats.scheme), sdc)));
   if (!refiner) throw osd_failure("rejects the mesh");
   face_sizes = {};
 
@@ -387,8 +392,8 @@ Mesh subdivide(const Mesh& mesh, const SubdivisionOptions& options, SubdivisionS
   // (positions, limit normals and the output mesh), whichever is larger.
   size_t refiner_bytes = 0;
   for (int level = 0; level <= levels; ++level)
-    refiner_bytes += level_topology_bytes(refiner->GetLevel(level), level < levels || uniform.fullTopologyInLastLevel,
-                                          with_uvs);
+    refiner_bytes +=
+        level_topology_bytes(refiner->GetLevel(level), level < levels || uniform.fullTopologyInLastLevel, with_uvs);
   size_t last_points = next_points_bytes(points.size(), uv_values.size());
   size_t limit_stage = options.limit ? 4 * last_points : 0;
   size_t output_stage = last_points + limit_tangent_normals.size() * sizeof(Vec3d) + mesh_bytes(out);

@@ -1,5 +1,6 @@
-#include <CLI/CLI.hpp>
 #include <fmt/core.h>
+
+#include <CLI/CLI.hpp>
 #include <memory>
 
 #include "commands.h"
@@ -38,9 +39,8 @@ SubdivisionOptions SubdivisionCliArgs::resolve(int levels) const {
 }
 
 void print_subdivision_stats(const std::string& input, const SubdivisionStats& s) {
-  fmt::print(stderr, "aobox: {}: {} subdivision, topology {:.3f}s, limit {:.3f}s, total {:.3f}s, ~{:.1f} MB\n",
-             input, to_string(s.scheme), s.topology_seconds, s.limit_seconds, s.total_seconds,
-             double(s.peak_bytes) / 1e6);
+  fmt::print(stderr, "aobox: {}: {} subdivision, topology {:.3f}s, limit {:.3f}s, total {:.3f}s, ~{:.1f} MB\n", input,
+             to_string(s.scheme), s.topology_seconds, s.limit_seconds, s.total_seconds, double(s.peak_bytes) / 1e6);
   for (const SubdivisionLevelStats& l : s.levels)
     fmt::print(stderr, "aobox:   level {}: {} faces, {} vertices, interpolation {:.3f}s, ~{:.1f} MB\n", l.level,
                l.faces, l.vertices, l.seconds, double(l.bytes) / 1e6);
@@ -75,13 +75,15 @@ void add_subdivide_command(CLI::App& app, const CommonFlags& common, Runners& ru
     SubdivisionStats stats;
     mesh = subdivide(mesh, options, &stats, args->input);
     if (!common.quiet)
-      for (const std::string& w : stats.warnings) fmt::print(stderr, "aobox warning: {}: OpenSubdiv: {}\n", args->input, w);
+      for (const std::string& w : stats.warnings)
+        fmt::print(stderr, "aobox warning: {}: OpenSubdiv: {}\n", args->input, w);
     if (common.verbose) print_subdivision_stats(args->input, stats);
     PlainMeshWriteOptions write_options;
     write_options.ascii = args->ascii;
-    write_options.comment = std::string("aobox ") + AOBOX_VERSION + " subdivide levels=" +
-                            std::to_string(options.levels) + " scheme=" + to_string(stats.scheme) +
-                            " boundary=" + to_string(options.boundary) + (options.limit ? " limit" : "");
+    write_options.comment = std::string("aobox ") + AOBOX_VERSION +
+                            " subdivide levels=" + std::to_string(options.levels) +
+                            " scheme=" + to_string(stats.scheme) + " boundary=" + to_string(options.boundary) +
+                            (options.limit ? " limit" : "");
     write_mesh(args->output, mesh, vertex_normals(mesh), write_options);
     return 0;
   });
