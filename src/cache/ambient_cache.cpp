@@ -24,8 +24,11 @@ namespace {
 constexpr float kSqrt3 = 1.7320508f;
 // A corner this far (x box size) behind a point's tangent plane still counts
 // as in front: its rays start rho box sizes out, so so shallow a depth hides
-// at most the cells within asin(1e-3 / rho) of the horizon.
-constexpr float kBehindTolerance = 1e-3f;
+// at most the cells within asin(0.01 / rho) (0.3 degrees at rho = 2) of the
+// horizon. It matters: a flat floor on a lattice plane has half its corners a
+// rounding error below it, and without them a point is left to corners a whole
+// box above it, whose parallax darkens it.
+constexpr float kBehindTolerance = 0.01f;
 // Points are processed in blocks of this many so that per-block outputs can
 // be concatenated in index order (determinism at any thread count).
 constexpr size_t kBlock = 2048;
@@ -93,6 +96,15 @@ void build_csr(size_t count, std::vector<uint32_t>& offsets, std::vector<Item>& 
   }
 }
 
+// Elevation (as a sine) of the grazing ray that replaces a near-field sample
+// below the horizon: about 1 degree, above the ray offset's reach.
+constexpr float kGrazingElevation = 0.02f;
+
+Vec3f grazing_direction(const Vec3f& d, const Vec3f& n) {
+  Vec3f tangent = d - n * dot(d, n);
+  return normalize_or_zero(normalize_or_zero(tangent) + n * kGrazingElevation);
+}
+
 float hash_float(uint64_t a, uint64_t b, uint64_t c, uint64_t d) {
   return to_unit_float(hash_combine(hash_combine(a, b), hash_combine(c, d)));
 }
@@ -145,7 +157,8 @@ std::map<std::string, double> CacheStats::as_map() const {
 }
 
 std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& points, const CacheOptions& options,
-                              const ProgressCallback& progress, CacheStats* stats_out) {
+                              const ProgressCallback& progress, CacheStats* stats_out,
+                              CacheInspection* inspection) {
   CacheStats stats;
   const size_t n = points.size();
   const SceneFrame& frame = scene.frame();
@@ -299,6 +312,28 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
     for (size_t p = 0; p < n; ++p) is_record[p] = octree.leaf_of(p) != UINT32_MAX && own[p] == best[p];
   }
 
+  // Usable corners: nothing between the point and the corner. Returns the rays traced.
+  auto drop_hidden_corners = [&](size_t p, std::vector<Ray>& rays, std::vector<uint8_t>& hit) -> uint64_t {
+    const Vec3f& x = points.position[p];
+    const Vec3f& nrm = points.normal[p];
+    Vec3f origin = offset_ray_origin(x, nrm, frame.radius);
+    float lift = dot(origin - x, nrm);
+    rays.clear();
+    for (uint32_t u = use_offsets[p]; u < use_offsets[p + 1]; ++u) {
+      // A corner on (or within tolerance below) the tangent plane is aimed at
+      // from the origin's height, so the segment cannot end in p's own surface.
+      Vec3f end = buffers[uses[u].key].position;
+      float height = dot(end - x, nrm);
+      if (height < lift) end += nrm * (lift - height);
+      rays.push_back({origin, 0.0f, end - origin, 1.0f});
+    }
+    hit.resize(rays.size());
+    scene.occluded(rays.data(), rays.size(), hit.data());
+    for (uint32_t u = use_offsets[p]; u < use_offsets[p + 1]; ++u)
+      if (hit[u - use_offsets[p]]) uses[u].weight = 0.0f;
+    return rays.size();
+  };
+
   // Traces p's near field into near_blocked (and drops corners hidden from p).
   auto trace_near = [&](size_t p, std::vector<Ray>& rays, std::vector<int>& ray_cell, std::vector<uint8_t>& hit,
                         std::vector<uint8_t>& refine, std::vector<uint8_t>& hit_block, uint64_t& local_near,
@@ -380,7 +415,9 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
               if (!test_bit(hemi, cell)) continue;
               Vec3f d = cells.direction(cell, hash_float(options.seed, p, cell, kNearCell),
                                         hash_float(options.seed, p, cell, kNearCell + 16));
-              if (dot(d, nrm) <= 0.0f) continue;  // below the horizon: no light from there anyway
+              // A cell that straddles the horizon gets a grazing ray in the same
+              // azimuth when its sample fell below: light from there is grazing.
+              if (dot(d, nrm) <= kGrazingElevation) d = grazing_direction(d, nrm);
               rays.push_back({origin, 0.0f, d, r_near});
               ray_cell.push_back(cell);
             }
@@ -390,15 +427,7 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
     local_near += rays.size();
     for (size_t r = 0; r < rays.size(); ++r)
       if (hit[r]) set_bit(blocked, ray_cell[r]);
-    // Usable corners: nothing between the point and the corner.
-    rays.clear();
-    for (uint32_t u = use_offsets[p]; u < use_offsets[p + 1]; ++u)
-      rays.push_back({origin, 0.0f, buffers[uses[u].key].position - origin, 1.0f});
-    hit.resize(rays.size());
-    scene.occluded(rays.data(), rays.size(), hit.data());
-    local_segment += rays.size();
-    for (uint32_t u = use_offsets[p]; u < use_offsets[p + 1]; ++u)
-      if (hit[u - use_offsets[p]]) uses[u].weight = 0.0f;
+    local_segment += drop_hidden_corners(p, rays, hit);
   };
 
   // Runs trace_near over the points selected by `pick`, in parallel.
@@ -546,7 +575,9 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
       total += omega;
       open_cells.push_back({test_bit(blocked, c) ? -1 - c : c, omega});  // negative: near-blocked
     }
-    double a = 0, a_far = 0;
+    // The normaliser is accumulated exactly like the numerator, so that an
+    // unoccluded point reads 1 without rounding.
+    double a = 0, a_far = 0, norm = 0;
     for (uint32_t u = use_offsets[p]; u < use_offsets[p + 1]; ++u) {
       const CornerUse& use = uses[u];
       const Buffer& buf = buffers[use.key];
@@ -563,10 +594,9 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
       }
       a += double(use.weight) * sum;
       a_far += double(use.weight) * sum_far;
+      norm += double(use.weight) * total;
     }
-    double norm = double(weight_sum) * total;
     result[p] = norm > 0 ? float(a / norm) : 1.0f;
-    far_only[p] = norm > 0 ? float(a_far / norm) : 1.0f;
   };
   auto evaluate_of = [&](const char* phase, const std::function<bool(size_t)>& pick) {
     ProgressCounter counter(progress, phase, n);
@@ -642,6 +672,16 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
     return !is_record[p] && !shared[p] && octree.leaf_of(p) != UINT32_MAX;
   };
   trace_near_of("near field", own_near);
+  // Points that share a near field still check their own corners.
+  parallel_for(n, 512, [&](size_t b, size_t e) {
+    enable_fast_float_mode();
+    std::vector<Ray> rays;
+    std::vector<uint8_t> hit;
+    uint64_t local = 0;
+    for (size_t p = b; p < e; ++p)
+      if (shared[p]) local += drop_hidden_corners(p, rays, hit);
+    rays_segment += local;
+  });
   stats.seconds_near += clock.seconds();
   clock.restart();
   evaluate_of("evaluate", [&](size_t p) { return !is_record[p] && octree.leaf_of(p) != UINT32_MAX; });
@@ -677,6 +717,15 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
   stats.seconds_fallback = clock.seconds();
   for (float& a : result) a = std::clamp(a, 0.0f, 1.0f);
   if (stats_out) *stats_out = stats;
+  if (inspection) {
+    inspection->boxes.clear();
+    for (const auto& leaf : octree.leaves()) inspection->boxes.push_back(octree.leaf_box(leaf));
+    inspection->buffer_positions.clear();
+    for (const Buffer& b : buffers) inspection->buffer_positions.push_back(b.position);
+    inspection->point_source.assign(n, 0);
+    for (size_t p = 0; p < n; ++p)
+      inspection->point_source[p] = points.normal[p] == Vec3f() ? 3 : needs_fallback[p] ? 2 : shared[p] ? 1 : 0;
+  }
   return result;
 }
 

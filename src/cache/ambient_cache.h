@@ -66,8 +66,17 @@ struct CacheStats {
   std::map<std::string, double> as_map() const;
 };
 
+// Where the cache put its boxes and buffers (scene-local frame), for tests
+// and for debug views of what it computed and what it interpolated.
+struct CacheInspection {
+  std::vector<Box3f> boxes;               // every leaf (ambient box)
+  std::vector<Vec3f> buffer_positions;    // every buffer's corner
+  std::vector<uint8_t> point_source;      // per point: 0 cache, 1 near field shared, 2 fallback, 3 no normal
+};
+
 // Bakes every point. Deterministic for a given seed at any thread count.
 std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& points, const CacheOptions& options,
-                              const ProgressCallback& progress = {}, CacheStats* stats = nullptr);
+                              const ProgressCallback& progress = {}, CacheStats* stats = nullptr,
+                              CacheInspection* inspection = nullptr);
 
 }  // namespace aobox

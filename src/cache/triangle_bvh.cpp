@@ -166,10 +166,9 @@ bool TriangleBvh::any_in_box_front(const Box3f& box, const Vec3f& p, const Vec3f
     for (uint32_t i = node.first; i < node.first + node.count; ++i) {
       const auto& tri = triangles_[order_[i]];
       Vec3f poly[16] = {positions_[tri[0]], positions_[tri[1]], positions_[tri[2]]};
-      if (max_facing < 1.0f) {
-        Vec3f m = normalize_or_zero(cross(poly[1] - poly[0], poly[2] - poly[0]));
-        if (!(dot(m, n) < max_facing)) continue;
-      }
+      // A zero-area triangle occludes no ray, so it is no geometry here either.
+      Vec3f facing = normalize_or_zero(cross(poly[1] - poly[0], poly[2] - poly[0]));
+      if (facing == Vec3f() || (max_facing < 1.0f && !(dot(facing, n) < max_facing))) continue;
       int m = clip_polygon_to_box(poly, 3, box);
       for (int k = 0; k < m; ++k)
         if (dot(n, poly[k]) > threshold) return true;
@@ -203,6 +202,7 @@ bool TriangleBvh::any_above_horizon(const Vec3f& p, const Vec3f& n, float radius
     for (uint32_t i = node.first; i < node.first + node.count; ++i) {
       const auto& tri = triangles_[order_[i]];
       const Vec3f &a = positions_[tri[0]], &b = positions_[tri[1]], &c = positions_[tri[2]];
+      if (normalize_or_zero(cross(b - a, c - a)) == Vec3f()) continue;  // zero area: occludes nothing
       Vec3f poly[16] = {a, b, c};
       int m = clip_polygon_to_box(poly, 3, region);
       if (m == 0) continue;

@@ -19,7 +19,10 @@ namespace aobox {
 
 class TriangleBvh {
  public:
+  // Keeps references to both arrays (the scene's, no copy): they must outlive the BVH.
   TriangleBvh(const std::vector<Vec3f>& positions, const std::vector<std::array<uint32_t, 3>>& triangles);
+  TriangleBvh(std::vector<Vec3f>&&, const std::vector<std::array<uint32_t, 3>>&) = delete;
+  TriangleBvh(const std::vector<Vec3f>&, std::vector<std::array<uint32_t, 3>>&&) = delete;
 
   // True when some point x of some triangle lies in `box` with
   // dot(n, x - p) > tolerance. Exact up to float rounding (the triangle is

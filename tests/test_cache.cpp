@@ -1,0 +1,334 @@
+// The ambient-box cache: its geometry (cube cells, box visibility test), its
+// laziness, closed forms, agreement with the Monte Carlo baker, continuity
+// across boxes of different sizes, and determinism.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "cache/ambient_cache.h"
+#include "cache/cube_cells.h"
+#include "cache/triangle_bvh.h"
+#include "core/parallel.h"
+#include "mesh/mesh_check.h"
+#include "mesh/mesh_io.h"
+#include "reference/monte_carlo.h"
+#include "scenes.h"
+
+using namespace aobox;
+
+namespace {
+
+struct Baked {
+  std::unique_ptr<TracedScene> scene;
+  SamplePoints points;
+  std::vector<float> cache, reference;
+  CacheStats stats;
+  CacheInspection inspection;
+};
+
+Baked bake(const Mesh& mesh, CacheOptions options = {}, uint32_t reference_rays = 0) {
+  Baked b;
+  b.scene = TracedScene::build(mesh, triangulate(mesh));
+  b.points = vertex_points(mesh, vertex_normals(mesh), b.scene->frame());
+  b.cache = bake_cache(*b.scene, b.points, options, {}, &b.stats, &b.inspection);
+  if (reference_rays) {
+    MonteCarloOptions mc;
+    mc.rays = reference_rays;
+    mc.seed = 99;
+    mc.max_distance = options.max_distance;
+    b.reference = bake_monte_carlo(*b.scene, b.scene->frame(), b.points, mc);
+  }
+  return b;
+}
+
+double rmse(const std::vector<float>& a, const std::vector<float>& b) {
+  double s = 0;
+  for (size_t i = 0; i < a.size(); ++i) s += (double(a[i]) - b[i]) * (double(a[i]) - b[i]);
+  return std::sqrt(s / double(a.size()));
+}
+
+}  // namespace
+
+TEST(CubeCells, SolidAnglesAndFormFactorsAreExact) {
+  for (int res : {1, 4, 8, 12}) {
+    CubeCells cells(res);
+    double omega = 0;
+    Vec3d sum;
+    for (int c = 0; c < cells.count(); ++c) {
+      omega += cells.solid_angle(c);
+      sum += Vec3d(cells.form_factor(c));
+      // |integral of w| <= integral of |w| = solid angle; it points into the cell.
+      EXPECT_LE(length(cells.form_factor(c)), cells.solid_angle(c) * (1 + 1e-5f));
+      EXPECT_GT(dot(cells.form_factor(c), cells.centre(c)), 0.0f);
+    }
+    EXPECT_NEAR(omega, 4 * M_PI, 1e-4) << res;
+    EXPECT_NEAR(length(sum), 0.0, 1e-4) << res;
+    // The projected solid angle of the hemisphere is pi: for an axis normal the
+    // cells split exactly at the horizon, so the sum is exact.
+    double projected = 0;
+    for (int c = 0; c < cells.count(); ++c) projected += std::fmax(0.0f, dot(Vec3f(0, 0, 1), cells.form_factor(c)));
+    if (res % 2 == 0) EXPECT_NEAR(projected, M_PI, 1e-4) << res;  // odd R: side cells straddle
+  }
+  // For any normal the clamped sum is within a few percent of pi (cells that
+  // straddle the horizon); the cache divides by it, so open reads exactly 1.
+  CubeCells cells(8);
+  Vec3f n = normalize_or_zero(Vec3f(0.3f, -0.5f, 0.8f));
+  double projected = 0;
+  for (int c = 0; c < cells.count(); ++c) projected += std::fmax(0.0f, dot(n, cells.form_factor(c)));
+  EXPECT_NEAR(projected, M_PI, 0.05 * M_PI);
+}
+
+TEST(CubeCells, JitteredDirectionsStayInTheirCell) {
+  CubeCells cells(8);
+  for (int c = 0; c < cells.count(); c += 7) {
+    Vec3f d = cells.direction(c, 0.9f, 0.1f);
+    EXPECT_NEAR(length(d), 1.0f, 1e-5f);
+    // Closer to its own cell centre than to the centre of a far cell.
+    EXPECT_GT(dot(d, cells.centre(c)), std::cos(0.3f));
+  }
+  uint64_t mask[6];
+  cells.hemisphere_mask(Vec3f(0, 0, 1), mask);
+  int set = 0;
+  for (int c = 0; c < cells.count(); ++c) set += test_bit(mask, c);
+  EXPECT_EQ(set, 3 * 64);  // the +z face and the upper halves of the four side faces
+}
+
+TEST(BoxVisibility, HandMadeCases) {
+  std::vector<Vec3f> v = {
+      {0.2f, 0.2f, 0.5f}, {0.8f, 0.2f, 0.5f}, {0.5f, 0.8f, 0.5f},    // 0-2: inside the unit box, z = 0.5
+      {-1.0f, 0.5f, 0.7f}, {2.0f, 0.4f, 0.7f}, {0.5f, 3.0f, 0.7f},   // 3-5: crosses the box's faces, z = 0.7
+      {0.2f, 0.2f, 0.1f}, {0.8f, 0.2f, 0.1f}, {0.5f, 0.8f, 0.1f},    // 6-8: inside, z = 0.1 (behind a plane at 0.3)
+      {1.0f, 0.0f, 0.9f}, {2.0f, 0.0f, 0.9f}, {2.0f, 1.0f, 0.9f},    // 9-11: touches the box's edge x = 1
+      {0.1f, 0.1f, 0.9f}, {0.5f, 0.5f, 0.9f}, {0.9f, 0.9f, 0.9f},    // 12-14: degenerate (collinear)
+      {3.0f, 3.0f, 3.0f}, {4.0f, 3.0f, 3.0f}, {3.0f, 4.0f, 3.0f},    // 15-17: outside the box
+  };
+  Box3f box{{0, 0, 0}, {1, 1, 1}};
+  Vec3f p{0.5f, 0.5f, 0.3f}, up{0, 0, 1};
+  auto test = [&](uint32_t a, float tolerance = 0.0f) {
+    const std::vector<std::array<uint32_t, 3>> t = {{a, a + 1, a + 2}};
+    TriangleBvh bvh(v, t);
+    return bvh.any_in_box_front(box, p, up, tolerance);
+  };
+  EXPECT_TRUE(test(0));          // fully inside, in front
+  EXPECT_FALSE(test(0, 0.25f));  // ... but within the tolerance above the plane
+  EXPECT_TRUE(test(3));          // crosses the box's faces
+  EXPECT_FALSE(test(6));         // only behind the plane
+  EXPECT_TRUE(test(9));          // touches the box along an edge
+  EXPECT_FALSE(test(12));        // zero area: occludes nothing
+  EXPECT_FALSE(test(15));        // outside the box
+  // A triangle crossing the plane counts by its part in front.
+  std::vector<Vec3f> w = {{0.2f, 0.2f, 0.0f}, {0.8f, 0.2f, 0.0f}, {0.5f, 0.8f, 0.9f}};
+  const std::vector<std::array<uint32_t, 3>> one_triangle = {{0, 1, 2}};
+  TriangleBvh crossing(w, one_triangle);
+  EXPECT_TRUE(crossing.any_in_box_front(box, p, up, 0.0f));
+  EXPECT_FALSE(crossing.any_in_box_front(box, p, up, 0.61f));
+  // Facing filter: a surface turned against the point's counts, its own does not.
+  EXPECT_FALSE(crossing.any_in_box_front(box, p, up, 0.0f, 0.0f) &&
+               dot(normalize_or_zero(cross(w[1] - w[0], w[2] - w[0])), up) >= 0.0f);
+}
+
+TEST(BoxVisibility, ManyTrianglesMatchBruteForce) {
+  // A bumpy grid: the BVH answer equals testing every triangle alone.
+  Mesh m = test::plane(24);
+  for (auto& p : m.positions) p.z = 0.1 * std::sin(7 * p.x) * std::cos(5 * p.y);
+  Triangulation t = triangulate(m);
+  std::vector<Vec3f> pos;
+  for (auto& p : m.positions) pos.push_back(Vec3f(p));
+  TriangleBvh bvh(pos, t.triangles);
+  for (int q = 0; q < 200; ++q) {
+    Vec3f c{float(std::sin(q * 1.3)), float(std::cos(q * 0.7)), 0.0f};
+    Box3f box{c - Vec3f(0.2f, 0.2f, 0.2f), c + Vec3f(0.2f, 0.2f, 0.2f)};
+    Vec3f n = normalize_or_zero(Vec3f(float(std::sin(q)), 0.3f, 1.0f));
+    bool brute = false;
+    for (auto& tri : t.triangles) {
+      const std::vector<std::array<uint32_t, 3>> single = {tri};
+      TriangleBvh one(pos, single);
+      brute |= one.any_in_box_front(box, c, n, 0.01f);
+    }
+    EXPECT_EQ(bvh.any_in_box_front(box, c, n, 0.01f), brute) << q;
+  }
+}
+
+TEST(Cache, PlaneIsOpenAndBelowHorizonStaysUntraced) {
+  Mesh m = test::plane(32);
+  Baked b = bake(m);
+  for (float a : b.cache) EXPECT_EQ(a, 1.0f);
+  const int res = CacheOptions().buffer_resolution;
+  ASSERT_GT(b.stats.buffers, 0u);
+  // Every point has normal +z, so exactly the 3 R^2 cells of its hemisphere are
+  // ever needed: the cells below the horizon are never traced.
+  EXPECT_EQ(b.stats.cells_traced, b.stats.buffers * uint64_t(3 * res * res));
+  EXPECT_EQ(b.stats.cells_possible, b.stats.buffers * uint64_t(6 * res * res));
+  EXPECT_EQ(b.stats.points_fallback, 0u);
+}
+
+TEST(Cache, NoBoxOrBufferWhereNoPointIs) {
+  // A small dense patch in a huge coarse plane: boxes and buffers only near points.
+  Mesh m;
+  test::add_grid(m, -0.1, 0.1, -0.1, 0.1, 0.0, 20);
+  test::add_grid(m, -100, 100, -100, 100, -0.5, 1);
+  Baked b = bake(m);
+  for (const Box3f& box : b.inspection.boxes) {
+    bool has_point = false;
+    for (const Vec3f& p : b.points.position)
+      has_point |= p.x >= box.lo.x && p.x <= box.hi.x && p.y >= box.lo.y && p.y <= box.hi.y && p.z >= box.lo.z &&
+                   p.z <= box.hi.z;
+    EXPECT_TRUE(has_point);
+  }
+  for (const Vec3f& c : b.inspection.buffer_positions) {
+    float nearest = INFINITY;
+    for (const Vec3f& p : b.points.position) nearest = std::fmin(nearest, max_component(abs(p - c)));
+    // A buffer sits at a corner of a box holding a point: within two box sizes of it.
+    float largest_box = 0;
+    for (const Box3f& box : b.inspection.boxes) largest_box = std::fmax(largest_box, box.extent().x);
+    EXPECT_LE(nearest, 2 * largest_box);
+  }
+  EXPECT_LE(b.stats.buffers, 8 * b.stats.boxes);
+}
+
+TEST(Cache, InsideClosedSphereIsDark) {
+  // Closed form 0. The cache leaks a little here by parallax: a buffer whose
+  // corner lies within rho box sizes of the shell skips that part of it, and
+  // its rays escape where the point's own near rays fall short of the far
+  // wall (docs/cache.md, measured max 0.021).
+  Mesh m = test::sphere(1.0, 3, true);
+  Baked b = bake(m);
+  double sum = 0;
+  for (size_t i = 0; i < b.cache.size(); ++i) {
+    EXPECT_LT(b.cache[i], 0.03f) << "vertex " << i << " source " << int(b.inspection.point_source[i]);
+    sum += b.cache[i];
+  }
+  EXPECT_LT(sum / double(b.cache.size()), 0.005);
+}
+
+TEST(Cache, OutsideOfSphereIsOpen) {
+  Mesh m = test::sphere(1.0, 3);
+  Baked b = bake(m);
+  for (float a : b.cache) EXPECT_GT(a, 0.98f);
+}
+
+TEST(Cache, VGrooveCreaseMatchesClosedForm) {
+  // Walls as fine grids so the crease has many vertices; compare crease
+  // vertices far from the walls' ends.
+  for (double degrees : {60.0, 90.0, 120.0}) {
+    double half = degrees * M_PI / 360.0;
+    Mesh m;
+    const int n = 24;
+    const double size = 4.0;
+    // Row j of wall `side` (j = 0 is the crease, shared by both walls).
+    auto vertex = [&](int side, int i, int j) -> uint32_t {
+      if (j == 0) return uint32_t(i);
+      return uint32_t((n + 1) + (side > 0 ? 0 : n * (n + 1)) + (j - 1) * (n + 1) + i);
+    };
+    for (int i = 0; i <= n; ++i) m.positions.push_back({-size + 2 * size * i / n, 0.0, 0.0});
+    for (int side : {1, -1})
+      for (int j = 1; j <= n; ++j)
+        for (int i = 0; i <= n; ++i) {
+          double x = -size + 2 * size * i / n, r = size * j / n;
+          m.positions.push_back({x, side * std::sin(half) * r, std::cos(half) * r});
+        }
+    for (int side : {1, -1})
+      for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+          uint32_t a = vertex(side, i, j), b = vertex(side, i + 1, j), c = vertex(side, i + 1, j + 1),
+                   d = vertex(side, i, j + 1);
+          if (side > 0)
+            m.add_face({a, b, c, d});
+          else
+            m.add_face({a, d, c, b});
+        }
+    CacheOptions o;
+    o.max_distance = 1.0f;  // walls much larger than D: the closed form holds
+    Baked b = bake(m, o);
+    double expected = std::sin(half);
+    for (size_t v = 0; v < m.vertex_count(); ++v) {
+      const Vec3d& p = m.positions[v];
+      if (std::fabs(p.y) > 1e-9 || p.z > 1e-9 || std::fabs(p.x) > 2.0) continue;
+      // Measured worst 0.052 (60 degrees): the near field's 2 x 2-cell blocks
+      // decide the crease's sharp occlusion edge.
+      EXPECT_NEAR(b.cache[v], expected, 0.06) << degrees << " degrees, x = " << p.x;
+    }
+  }
+}
+
+TEST(Cache, UnderParallelPlaneWithDistance) {
+  const double h = 1.0, d = 2.0;
+  Mesh m;
+  test::add_grid(m, -8, 8, -8, 8, 0.0, 32, true);
+  test::add_grid(m, -8, 8, -8, 8, h, 8, false);
+  CacheOptions o;
+  o.max_distance = float(d);
+  Baked b = bake(m, o);
+  double expected = (h / d) * (h / d);
+  for (size_t v = 0; v < m.vertex_count(); ++v) {
+    const Vec3d& p = m.positions[v];
+    if (p.z != 0.0 || std::fabs(p.x) > 4 || std::fabs(p.y) > 4) continue;
+    EXPECT_NEAR(b.cache[v], expected, 0.05) << p.x << " " << p.y;
+  }
+}
+
+TEST(Cache, AgreesWithMonteCarloOnBunny) {
+  Mesh m = read_mesh(std::string(AOBOX_MESHES) + "/bunny.obj");
+  Baked b = bake(m, CacheOptions(), 1024);
+  double e = rmse(b.cache, b.reference);
+  // Measured 0.009-0.010 (docs/cache.md); the bound leaves room for seeds, not for a regression.
+  EXPECT_LT(e, 0.02);
+  std::vector<double> abs_err;
+  for (size_t i = 0; i < b.cache.size(); ++i) abs_err.push_back(std::fabs(double(b.cache[i]) - b.reference[i]));
+  std::sort(abs_err.begin(), abs_err.end());
+  EXPECT_LT(abs_err[size_t(0.99 * double(abs_err.size() - 1))], 0.08);
+}
+
+TEST(Cache, NoSeamAcrossBoxesOfDifferentSizes) {
+  // A floor whose spacing changes tenfold across x = 0 (boxes of different
+  // sizes meet there) under a tilted roof, so accessibility varies smoothly.
+  Mesh m;
+  std::vector<double> xs;
+  for (double x = -2.0; x < 0.0; x += 0.02) xs.push_back(x);
+  for (double x = 0.0; x <= 2.0001; x += 0.2) xs.push_back(x);
+  const int ny = 8;
+  for (int j = 0; j <= ny; ++j)
+    for (double x : xs) m.positions.push_back({x, -0.4 + 0.8 * j / ny, 0.0});
+  uint32_t nx = uint32_t(xs.size());
+  for (int j = 0; j < ny; ++j)
+    for (uint32_t i = 0; i + 1 < nx; ++i) {
+      uint32_t a = uint32_t(j) * nx + i;
+      m.add_face({a, a + 1, a + 1 + nx, a + nx});
+    }
+  test::add_quad(m, {-3, -3, 0.6}, {-3, 3, 0.6}, {3, 3, 1.2}, {3, -3, 1.2});  // faces down
+  Baked b = bake(m, CacheOptions(), 2048);
+  // Along the middle row, the cache's step between neighbours exceeds the
+  // reference's by at most 0.04, including across x = 0.
+  size_t row = size_t(ny / 2) * nx;
+  double worst = 0;
+  for (uint32_t i = 0; i + 1 < nx; ++i) {
+    double step = std::fabs(double(b.cache[row + i + 1]) - b.cache[row + i]);
+    double ref_step = std::fabs(double(b.reference[row + i + 1]) - b.reference[row + i]);
+    worst = std::max(worst, step - ref_step);
+  }
+  EXPECT_LT(worst, 0.04);
+  EXPECT_GT(b.stats.boxes_per_depth.size(), 1u);
+}
+
+TEST(Cache, SameOutputAtAnyThreadCount) {
+  Mesh m = read_mesh(std::string(AOBOX_MESHES) + "/bunny.obj");
+  std::vector<float> one, two;
+  {
+    ThreadLimit limit(1);
+    one = bake(m).cache;
+  }
+  {
+    ThreadLimit limit(2);
+    two = bake(m).cache;
+  }
+  ASSERT_EQ(one.size(), two.size());
+  for (size_t i = 0; i < one.size(); ++i) ASSERT_EQ(one[i], two[i]) << i;
+}
+
+TEST(Cache, TinyDistanceIsOpen) {
+  Mesh m = read_mesh(std::string(AOBOX_MESHES) + "/bunny.obj");
+  CacheOptions o;
+  o.max_distance = 1e-6f;
+  Baked b = bake(m, o);
+  for (float a : b.cache) EXPECT_GT(a, 0.99f);
+}
