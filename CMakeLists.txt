@@ -64,7 +64,3 @@ if(AOBOX_BUILD_BENCHMARKS)
     add_subdirectory(bench)
   endif()
 endif()
-
-# Developer tool: the cache against a Monte Carlo reference (docs/cache.md).
-add_executable(aobox_cache_eval tools/eval/cache_eval.cpp)
-target_link_libraries(aobox_cache_eval PRIVATE aobox_core CLI11::CLI11 fmt::fmt)

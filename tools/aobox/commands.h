@@ -26,6 +26,7 @@ void add_info_command(CLI::App& app, const CommonFlags& common, Runners& runners
 void add_compare_command(CLI::App& app, const CommonFlags& common, Runners& runners);
 void add_render_command(CLI::App& app, const CommonFlags& common, Runners& runners);
 void add_subdivide_command(CLI::App& app, const CommonFlags& common, Runners& runners);
+void add_sweep_command(CLI::App& app, const CommonFlags& common, Runners& runners);
 
 // --scheme, --boundary, --limit and --max-faces, shared by `subdivide` and
 // `bake --subdivide` (subdivide_command.cpp).

@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   aobox::cli::add_compare_command(app, common, runners);
   aobox::cli::add_render_command(app, common, runners);
   aobox::cli::add_subdivide_command(app, common, runners);
+  aobox::cli::add_sweep_command(app, common, runners);
 
   try {
     app.parse(argc, argv);

@@ -1,0 +1,403 @@
+#include "sweep/sweep.h"
+
+#include <fmt/core.h>
+#include <time.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <limits>
+
+#include "core/error.h"
+#include "core/parallel.h"
+#include "core/sampling.h"
+#include "core/timer.h"
+#include "mesh/mesh_check.h"
+#include "mesh/mesh_io.h"
+#include "points/sample_points.h"
+#include "reference/monte_carlo.h"
+#include "sweep/reference_cache.h"
+#include "tracing/scene.h"
+
+namespace aobox {
+
+namespace {
+
+// `bake --rays` accepts 1 .. 2^20; a sweep takes the same range.
+constexpr uint32_t kMaxRaysPerPoint = 1u << 20;
+// More repeats than this is a mistake: 100 bakes of one configuration.
+constexpr int kMaxRepeats = 100;
+
+double process_cpu_seconds() {
+  timespec ts{};
+  ::clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+
+std::string hex16(uint64_t v) {
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
+  return buf;
+}
+
+std::string stem_of(const std::string& path) {
+  size_t slash = path.find_last_of('/');
+  std::string name = slash == std::string::npos ? path : path.substr(slash + 1);
+  size_t dot = name.find_last_of('.');
+  if (dot != std::string::npos && dot > 0) name.resize(dot);
+  std::string safe;
+  for (char c : name) safe += (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_') ? c : '_';
+  return safe.empty() ? "mesh" : safe;
+}
+
+// A seeded random subset of [0, n): partial Fisher-Yates with swaps drawn by
+// hashing (seed, step), so it is the same on every machine; sorted.
+std::vector<uint32_t> seeded_subset(size_t n, size_t size, uint64_t seed) {
+  std::vector<uint32_t> all(n);
+  for (size_t i = 0; i < n; ++i) all[i] = uint32_t(i);
+  if (size == 0 || size >= n) return all;
+  for (size_t i = 0; i < size; ++i) {
+    size_t j = i + size_t(hash_combine(seed, i) % uint64_t(n - i));
+    std::swap(all[i], all[j]);
+  }
+  all.resize(size);
+  std::sort(all.begin(), all.end());
+  return all;
+}
+
+std::string format_float(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+void check_rays(uint32_t rays, const char* what) {
+  if (rays < 1 || rays > kMaxRaysPerPoint)
+    throw Error(ErrorCode::usage,
+                std::string(what) + " must be 1 .. 1048576 rays per point, got " + std::to_string(rays));
+}
+
+ProgressCallback labelled(const ProgressCallback& progress, const std::string& label) {
+  if (!progress) return {};
+  return [progress, label](const std::string& phase, size_t done, size_t total) {
+    progress(label + " " + phase, done, total);
+  };
+}
+
+}  // namespace
+
+std::vector<SweepCacheConfig> default_sweep_cache_configs(bool variations) {
+  std::vector<SweepCacheConfig> configs;
+  for (const char* name : {"fast", "default", "accurate"}) configs.push_back({name, "presets", cache_preset(name)});
+  if (!variations) return configs;
+  const CacheOptions base = cache_preset("default");
+  for (float k : {4.0f, 16.0f, 32.0f}) {
+    SweepCacheConfig c{"k=" + std::to_string(int(k)), "box_size", base};
+    c.options.box_size = k;
+    configs.push_back(c);
+  }
+  for (int r : {4, 6, 12, 16}) {
+    SweepCacheConfig c{"R=" + std::to_string(r), "buffer_resolution", base};
+    c.options.buffer_resolution = r;
+    configs.push_back(c);
+  }
+  return configs;
+}
+
+SweepCacheConfig parse_sweep_cache_config(const std::string& spec) {
+  auto bad = [&](const std::string& why) { return Error(ErrorCode::usage, "--cache '" + spec + "': " + why); };
+  std::vector<std::pair<std::string, std::string>> pairs;
+  size_t start = 0;
+  while (start <= spec.size()) {
+    size_t comma = spec.find(',', start);
+    std::string item = spec.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    size_t eq = item.find('=');
+    if (eq == std::string::npos || eq == 0 || eq + 1 == item.size())
+      throw bad("expected name=value, got '" + item + "'");
+    pairs.emplace_back(item.substr(0, eq), item.substr(eq + 1));
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  SweepCacheConfig c{spec, "custom", cache_preset("default")};
+  for (const auto& [name, value] : pairs)
+    if (name == "quality") {
+      if (value != "fast" && value != "default" && value != "accurate")
+        throw bad("quality is fast, default or accurate");
+      c.options = cache_preset(value);
+    }
+  auto number = [&](const std::string& name, const std::string& value, double lo, double hi) {
+    char* end = nullptr;
+    double v = std::strtod(value.c_str(), &end);
+    if (end != value.c_str() + value.size() || !(v >= lo && v <= hi))
+      throw bad(fmt::format("{} must be a number in {:g} .. {:g}, got '{}'", name, lo, hi, value));
+    return v;
+  };
+  // Ranges: as `bake --box-size` and `--buffer-res`; the others are loose
+  // sanity bounds (a factor, a tolerance, an angle, a count).
+  for (const auto& [name, value] : pairs) {
+    CacheOptions& o = c.options;
+    if (name == "quality") continue;
+    if (name == "k" || name == "box_size")
+      o.box_size = float(number(name, value, 4, 32));
+    else if (name == "R" || name == "buffer_res")
+      o.buffer_resolution = int(number(name, value, 2, 16));
+    else if (name == "rho" || name == "near_factor")
+      o.near_factor = float(number(name, value, 0, 64));
+    else if (name == "tol" || name == "refine_tolerance")
+      o.refine_tolerance = float(number(name, value, 0, 1));
+    else if (name == "facing" || name == "refine_facing")
+      o.refine_facing = float(number(name, value, -1, 1));
+    else if (name == "horizon" || name == "horizon_degrees")
+      o.horizon_degrees = float(number(name, value, 0, 90));
+    else if (name == "fallback" || name == "fallback_rays")
+      o.fallback_rays = uint32_t(number(name, value, 1, kMaxRaysPerPoint));
+    else if (name == "rings" || name == "near_share_rings")
+      o.near_share_rings = int(number(name, value, 0, 16));
+    else if (name == "spread" || name == "near_share_spread")
+      o.near_share_spread = float(number(name, value, 0, 1));
+    else
+      throw bad("unknown name '" + name + "' (quality, k, R, rho, tol, facing, horizon, fallback, rings, spread)");
+  }
+  return c;
+}
+
+std::vector<uint32_t> default_sweep_mc_rays(bool quick) {
+  if (quick) return {8, 32, 128};
+  return {8, 16, 32, 64, 128, 256};
+}
+
+std::string reference_key_description(const SweepOptions& o, uint64_t mesh_hash) {
+  std::string d;
+  d += "aobox sweep reference\n";
+  d += std::string("aobox ") + AOBOX_VERSION + "\n";
+  d += "mesh " + hex16(mesh_hash) + "\n";
+  d += "subdivide levels=" + std::to_string(o.subdivision.levels);
+  if (o.subdivision.levels > 0)
+    d += std::string(" scheme=") + to_string(o.subdivision.scheme) + " boundary=" + to_string(o.subdivision.boundary) +
+         " limit=" + (o.subdivision.limit ? "1" : "0");
+  d += "\n";
+  d += "distance " + (std::isfinite(o.distance.value) ? format_float(o.distance.value) : std::string("inf")) +
+       (o.distance.fraction_of_diagonal ? " of-diagonal" : " world") + "\n";
+  d += "reference rays=" + std::to_string(o.reference_rays) + " seed=" + std::to_string(o.reference_seed) + "\n";
+  d += "subset size=" + std::to_string(o.subset_size) + " seed=" + std::to_string(o.subset_seed) + "\n";
+  return d;
+}
+
+SweepResult run_sweep(const SweepOptions& options) {
+  if (options.mc_rays.empty() && options.cache_configs.empty())
+    throw Error(ErrorCode::usage, "a sweep needs at least one Monte Carlo ray count or cache configuration");
+  check_rays(options.reference_rays, "--ref-rays");
+  for (uint32_t k : options.mc_rays) check_rays(k, "--mc-rays");
+  if (options.repeats < 1 || options.repeats > kMaxRepeats)
+    throw Error(ErrorCode::usage, "--repeat must be 1 .. 100, got " + std::to_string(options.repeats));
+
+  ThreadLimit limit(options.threads);
+  SweepResult r;
+  r.options = options;
+  r.options.progress = {};
+  r.options.log = {};
+  auto log = [&](const std::string& line) {
+    if (options.log) options.log(line);
+  };
+  r.mesh_path = options.mesh_path;
+  r.threads = limit.threads();
+  r.hardware_threads = hardware_threads();
+  r.subdivide_levels = options.subdivision.levels;
+
+  // Load (and subdivide) once, build once.
+  Stopwatch clock;
+  Mesh mesh = read_mesh(options.mesh_path);
+  if (options.subdivision.levels > 0) {
+    Stopwatch subdivide_clock;
+    mesh = subdivide(mesh, options.subdivision, nullptr, options.mesh_path);
+    r.subdivide_seconds = subdivide_clock.seconds();
+  }
+  MeshCheck check = check_mesh(mesh);
+  std::vector<Vec3f> normals = vertex_normals(mesh);
+  r.load_seconds = clock.seconds() - r.subdivide_seconds;
+  r.vertices = check.vertices;
+  r.faces = check.faces;
+  r.triangles = check.triangles;
+  r.diagonal = check.bounds.diagonal();
+  r.max_distance = options.distance.resolve(r.diagonal);
+
+  clock.restart();
+  std::unique_ptr<TracedScene> scene = TracedScene::build(mesh, triangulate(mesh));
+  SamplePoints points = vertex_points(mesh, normals, scene->frame());
+  r.build_seconds = clock.seconds();
+  r.points = points.size();
+  const float max_distance = float(r.max_distance);
+  log(fmt::format("{}: {} points, {} triangles; load {:.3f} s, subdivide {:.3f} s, build {:.3f} s", r.mesh_path,
+                  r.points, r.triangles, r.load_seconds, r.subdivide_seconds, r.build_seconds));
+
+  // The reference: from the cache, else baked (and stored).
+  std::string description;
+  if (options.use_reference_cache) {
+    std::string folder = options.cache_dir.empty() ? default_reference_cache_dir() : options.cache_dir;
+    if (folder.empty()) {
+      r.warnings.push_back("no reference cache: neither XDG_CACHE_HOME nor HOME is set (use --cache-dir)");
+    } else {
+      description = reference_key_description(options, hash_file_content(options.mesh_path));
+      r.reference_key = hex16(hash_text(description));
+      r.reference_path = folder + "/reference-" + stem_of(options.mesh_path) + "-" + r.reference_key + ".bin";
+      CachedReference cached;
+      std::string problem;
+      if (read_cached_reference(r.reference_path, description, points.size(), cached, &problem)) {
+        r.reference_cached = true;
+        r.subset = std::move(cached.subset);
+        r.reference = std::move(cached.values);
+        r.reference_seconds = cached.bake_seconds;
+        r.reference_threads = cached.threads;
+      } else if (!problem.empty()) {
+        r.warnings.push_back(r.reference_path + ": " + problem + "; baking the reference again");
+      }
+    }
+  }
+  if (!r.reference_cached) {
+    r.subset = seeded_subset(points.size(), options.subset_size, options.subset_seed);
+    MonteCarloOptions ref;
+    ref.rays = options.reference_rays;
+    ref.seed = options.reference_seed;
+    ref.max_distance = max_distance;
+    clock.restart();
+    r.reference = bake_monte_carlo(*scene, scene->frame(), points, ref, labelled(options.progress, "reference"),
+                                   nullptr, &r.subset);
+    r.reference_seconds = clock.seconds();
+    r.reference_threads = r.threads;
+    if (!r.reference_path.empty()) {
+      try {
+        write_cached_reference(r.reference_path, description,
+                               {points.size(), r.subset, r.reference, r.reference_seconds, r.reference_threads});
+      } catch (const Error& e) {
+        r.warnings.push_back(std::string("reference not cached: ") + e.what());
+        r.reference_path.clear();
+      }
+    }
+  }
+  if (r.reference_cached)
+    log(fmt::format("reference read from {} ({} points)", r.reference_path, r.subset.size()));
+  else
+    log(fmt::format("reference: {} rays on {} points, {:.3f} s", options.reference_rays, r.subset.size(),
+                    r.reference_seconds));
+  uint32_t largest_k = 0;
+  for (uint32_t k : options.mc_rays) largest_k = std::max(largest_k, k);
+  // See the header: below 8x the largest K the reference's own noise adds
+  // more than 6% to that run's RMSE.
+  if (largest_k > 0 && uint64_t(options.reference_rays) < 8ull * largest_k)
+    r.warnings.push_back("the reference has " + std::to_string(options.reference_rays) +
+                         " rays per point, less than 8x the largest K (" + std::to_string(largest_k) +
+                         "): its own noise inflates the measured RMSE of the best runs");
+
+  std::vector<float> scored(r.subset.size());
+  auto score = [&](const std::vector<float>& values, SweepRun& run) {
+    for (size_t i = 0; i < r.subset.size(); ++i) scored[i] = values[r.subset[i]];
+    run.metrics = compute_error_metrics(r.reference, scored, {}, options.metrics);
+    if (run.metrics.count > 0) run.metrics.max_abs_index = r.subset[run.metrics.max_abs_index];
+  };
+  // Bakes `repeats` times (deterministic output), keeps the fastest.
+  auto timed = [&](SweepRun& run, const std::function<std::vector<float>()>& bake) {
+    std::vector<float> values;
+    run.bake_seconds = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < options.repeats; ++i) {
+      double cpu = process_cpu_seconds();
+      Stopwatch watch;
+      values = bake();
+      double wall = watch.seconds();
+      cpu = process_cpu_seconds() - cpu;
+      if (wall < run.bake_seconds) {
+        run.bake_seconds = wall;
+        run.bake_cpu_seconds = cpu;
+      }
+    }
+    score(values, run);
+    log(fmt::format("{} {}: bake {:.3f} s, RMSE {:.5f}", run.method, run.label, run.bake_seconds, run.metrics.rmse));
+  };
+
+  std::vector<uint32_t> ks = options.mc_rays;
+  std::sort(ks.begin(), ks.end());
+  ks.erase(std::unique(ks.begin(), ks.end()), ks.end());
+  for (uint32_t k : ks) {
+    SweepRun run;
+    run.method = "mc";
+    run.label = "K=" + std::to_string(k);
+    run.family = "mc";
+    run.rays_per_point = k;
+    MonteCarloOptions mc;
+    mc.rays = k;
+    mc.seed = options.seed;
+    mc.max_distance = max_distance;
+    ProgressCallback progress = labelled(options.progress, "mc " + run.label);
+    MonteCarloStats stats;
+    timed(run, [&] {
+      stats = {};
+      return bake_monte_carlo(*scene, scene->frame(), points, mc, progress, &stats);
+    });
+    run.rays_traced = stats.rays_traced;
+    run.method_stats["points_without_normal"] = double(stats.points_without_normal);
+    r.runs.push_back(std::move(run));
+  }
+  for (const SweepCacheConfig& config : options.cache_configs) {
+    SweepRun run;
+    run.method = "cache";
+    run.label = config.label;
+    run.family = config.family;
+    run.cache = config.options;
+    run.cache.seed = options.seed;
+    run.cache.max_distance = max_distance;
+    ProgressCallback progress = labelled(options.progress, "cache " + run.label);
+    CacheStats stats;
+    timed(run, [&] {
+      stats = {};
+      return bake_cache(*scene, points, run.cache, progress, &stats);
+    });
+    run.rays_traced = stats.rays_total();
+    run.method_stats = stats.as_map();
+    double n = std::max<double>(1.0, double(points.size()));
+    log(fmt::format(
+        "  rays per point: buffer {:.1f}, near {:.1f}, segment {:.1f}, fallback {:.1f}; boxes {}, buffers {} "
+        "({} inside), cells {:.1f}% of possible; near field empty {:.1f}%, shared {:.1f}%, fallback points {}",
+        double(stats.rays_buffer) / n, double(stats.rays_near) / n, double(stats.rays_segment) / n,
+        double(stats.rays_fallback) / n, stats.boxes, stats.buffers, stats.buffers_inside,
+        100.0 * double(stats.cells_traced) / std::max<double>(1.0, double(stats.cells_possible)),
+        100.0 * double(stats.points_near_empty) / n, 100.0 * double(stats.points_near_shared) / n,
+        stats.points_fallback));
+    log(fmt::format(
+        "  seconds: octree {:.3f}, gather {:.3f}, near {:.3f}, buffers {:.3f}, evaluate {:.3f}, fallback {:.3f}",
+        stats.seconds_octree, stats.seconds_gather, stats.seconds_near, stats.seconds_buffers, stats.seconds_evaluate,
+        stats.seconds_fallback));
+    r.runs.push_back(std::move(run));
+  }
+  return r;
+}
+
+std::vector<SweepSpeedup> sweep_speedups(const SweepResult& result) {
+  std::vector<CostRmsePoint> by_time, by_rays;
+  for (const SweepRun& run : result.runs)
+    if (run.method == "mc") {
+      by_time.push_back({run.bake_seconds, run.metrics.rmse});
+      by_rays.push_back({double(run.rays_per_point), run.metrics.rmse});
+    }
+  std::vector<SweepSpeedup> out;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (size_t i = 0; i < result.runs.size(); ++i) {
+    const SweepRun& run = result.runs[i];
+    if (run.method != "cache") continue;
+    SweepSpeedup s;
+    s.run = i;
+    s.mc_bake = cost_at_equal_rmse(by_time, run.metrics.rmse);
+    EqualErrorCost rays = cost_at_equal_rmse(by_rays, run.metrics.rmse);
+    s.mc_rays_per_point = rays.kind == EqualErrorKind::outside ? nan : rays.cost;
+    if (s.mc_bake.kind == EqualErrorKind::outside) {
+      s.mc_whole_seconds = s.speedup_bake = s.speedup_whole = nan;
+    } else {
+      s.mc_whole_seconds = result.prepare_seconds() + s.mc_bake.cost;
+      s.speedup_bake = run.bake_seconds > 0 ? s.mc_bake.cost / run.bake_seconds : nan;
+      s.speedup_whole = s.mc_whole_seconds / result.whole_seconds(run);
+    }
+    out.push_back(s);
+  }
+  return out;
+}
+
+}  // namespace aobox
