@@ -43,9 +43,6 @@ constexpr float kMinWeight = 1e-4f;
 constexpr uint32_t kNearTestNodes = 64;
 // Near fields are shared only between points whose normals differ by less.
 constexpr float kShareNormalDegrees = 25.0f;
-// ... and only from at least this many records, whose agreement is the test
-// that the near field varies slowly there.
-constexpr int kShareMinRecords = 2;
 // Below this far-field accessibility the near factor A / A_far is meaningless.
 constexpr float kMinFarForFactor = 0.02f;
 
@@ -654,7 +651,7 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
         lo = std::fmin(lo, factor);
         hi = std::fmax(hi, factor);
       }
-      if (agreeing >= kShareMinRecords && hi - lo <= options.near_share_spread) {
+      if (agreeing >= std::max(1, options.near_share_min_records) && hi - lo <= options.near_share_spread) {
         shared[p] = 1;
         shared_factor[p] = float(fsum / wsum);
       }

@@ -34,6 +34,7 @@ struct CacheOptions {
   uint32_t fallback_rays = 256; // Monte Carlo rays for points no corner serves
   int near_share_rings = 2;     // near fields shared over this many mesh rings (0 = every point its own)
   float near_share_spread = 0.05f;  // ... when the records' near factors differ by at most this
+  int near_share_min_records = 2;   // ... and at least this many records face the same way
   uint64_t seed = 0;
   float max_distance = INFINITY;  // D in scene units
 };
