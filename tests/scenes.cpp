@@ -1,5 +1,6 @@
 #include "scenes.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -145,6 +146,55 @@ std::string temp_dir(const std::string& tag) {
   buf.push_back('\0');
   if (!::mkdtemp(buf.data())) throw std::runtime_error("mkdtemp failed");
   return buf.data();
+}
+
+// --- Lightmap scenes with UVs ------------------------------------------------
+
+Mesh uv_plane(int n) {
+  Mesh m;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) {
+      m.positions.push_back({double(i) / n, double(j) / n, 0.0});
+      m.texcoords.push_back({float(i) / float(n), float(j) / float(n)});
+    }
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      uint32_t a = uint32_t(j * (n + 1) + i);
+      m.add_face({a, a + 1, a + uint32_t(n) + 2, a + uint32_t(n) + 1});
+    }
+  for (uint32_t v : m.face_vertices) m.corner_texcoord.push_back(int32_t(v));
+  return m;
+}
+
+void uv_box_chart(int f, int texels, double& x0, double& y0, double& size) {
+  // Three columns and two rows of cells texels / 3 wide; each chart leaves a
+  // gap of 4 texels (for padding to show) and starts on a texel centre.
+  int cell = texels / 3;
+  size = std::floor(double(std::min(cell, texels / 2)) - 4.0);
+  x0 = (f % 3) * cell + 2.5;
+  y0 = (f / 3) * cell + 2.5;
+}
+
+Mesh uv_box(const Vec3d& lo, const Vec3d& hi, bool inward, int texels) {
+  Mesh m;
+  auto corner = [&](int k) { return Vec3d{k & 1 ? hi.x : lo.x, k & 2 ? hi.y : lo.y, k & 4 ? hi.z : lo.z}; };
+  const int faces[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  for (int f = 0; f < 6; ++f) {
+    double x0, y0, size;
+    uv_box_chart(f, texels, x0, y0, size);
+    const double cu[4] = {0, 1, 1, 0}, cv[4] = {0, 0, 1, 1};
+    std::vector<uint32_t> face;
+    for (int k = 0; k < 4; ++k) {
+      int c = inward ? 3 - k : k;
+      face.push_back(uint32_t(m.positions.size()));
+      m.positions.push_back(corner(faces[f][c]));
+      double x = x0 + cu[k] * size, y = y0 + cv[k] * size;
+      m.texcoords.push_back({float(x / texels), float(1.0 - y / texels)});
+    }
+    m.add_face(face);
+  }
+  for (size_t c = 0; c < m.corner_count(); ++c) m.corner_texcoord.push_back(int32_t(m.face_vertices[c]));
+  return m;
 }
 
 }  // namespace aobox::test

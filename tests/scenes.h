@@ -2,6 +2,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "mesh/mesh.h"
 #include "points/sample_points.h"
@@ -35,5 +36,19 @@ void write_obj(const std::string& path, const Mesh& mesh);
 void write_text(const std::string& path, const std::string& text);
 // A fresh empty temporary folder.
 std::string temp_dir(const std::string& tag);
+
+// --- Lightmap scenes with UVs (tests/test_lightmap.cpp) ----------------------
+
+// Plane [0,1]^2 at z = 0 facing +z, an n x n grid with the linear UV map (u, v) = (x, y).
+Mesh uv_plane(int n);
+// Closed box [lo, hi], each face one quad with its own vertices (so smooth
+// normals are face normals; positions repeat exactly along edges) and its own
+// UV chart, laid out 3 x 2 in the unit square with chart corners at texel
+// centres of a `texels` x `texels` lightmap (so a chart's border texels sample
+// exactly on the box's edges and corners). inward: faces point into the box.
+Mesh uv_box(const Vec3d& lo, const Vec3d& hi, bool inward, int texels);
+// The texel-space (x = u * texels, y = (1 - v) * texels) rectangle of uv_box's
+// chart of face f (0..5: -z, +z, -y, +y, -x, +x): lo corner and size.
+void uv_box_chart(int f, int texels, double& x0, double& y0, double& size);
 
 }  // namespace aobox::test

@@ -55,6 +55,9 @@ std::string warning_summary(const MeshCheck& c) {
 }
 
 BakeSummary run_bake(const BakeJob& job) {
+  if (job.lightmap.texels > 0) return run_lightmap_bake(job);
+  if (file_suffix(job.output) == "exr" || file_suffix(job.output) == "png")
+    throw file_error(ErrorCode::usage, job.output, "a lightmap output needs --texels N (the lightmap resolution)");
   if (file_suffix(job.output) != "ply" && file_suffix(job.output) != "obj")
     throw file_error(ErrorCode::usage, job.output, "unknown output format (aobox writes .ply and .obj meshes)");
   ensure_not_same_file(job.input, job.output);

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "bake/lightmap_bake.h"
 #include "core/progress.h"
 #include "mesh/mesh_check.h"
 #include "cache/ambient_cache.h"
@@ -40,6 +41,7 @@ struct BakeJob {
   int threads = 0;                // 0 = all hardware threads
   bool ascii = false;
   SubdivisionOptions subdivision; // applied right after loading; levels 0 = off
+  LightmapOptions lightmap;       // texels > 0: a lightmap bake, output .exr or .png
   ProgressCallback progress;      // may be empty
 };
 
@@ -57,10 +59,13 @@ struct BakeSummary {
   std::map<std::string, double> method_stats;  // method-specific counters
   SubdivisionStats subdivision;                // per level; empty levels when off
   double mean_accessibility = 0;
+  LightmapStats lightmap;                      // lightmap bakes only
 };
 
 // Runs the whole job. Throws aobox::Error; on error no output file exists.
 BakeSummary run_bake(const BakeJob& job);
+// The lightmap mode of run_bake (job.lightmap.texels > 0), lightmap_bake.cpp.
+BakeSummary run_lightmap_bake(const BakeJob& job);
 
 // The JSON report of a finished bake (version, options, counts, rays, phases).
 std::string bake_report_json(const BakeJob& job, const BakeSummary& summary);

@@ -80,6 +80,41 @@ std::string bake_report_json(const BakeJob& job, const BakeSummary& s) {
                   {"total", s.seconds.total()}};
   if (job.subdivision.levels > 0) j["subdivision"] = subdivision_json(job.subdivision, s.subdivision);
   j["mean_accessibility"] = s.mean_accessibility;
+  if (job.lightmap.texels > 0) {
+    const LightmapOptions& o = job.lightmap;
+    const LightmapStats& l = s.lightmap;
+    const TexelStats& t = l.texels;
+    j["lightmap"] = {{"texels", o.texels},
+                     {"padding", o.padding == kPaddingAll ? nlohmann::json("inf") : nlohmann::json(o.padding)},
+                     {"half", o.half},
+                     {"coverage", o.coverage},
+                     {"png_bits", o.png_bits},
+                     {"srgb", o.srgb},
+                     {"supersample", o.supersample},
+                     {"normals", to_string(o.normals)},
+                     {"uv_set", o.uv_set},
+                     {"unwrap", o.unwrap},
+                     {"unwrapped_mesh", l.unwrapped_mesh.empty() ? nlohmann::json(nullptr) : nlohmann::json(l.unwrapped_mesh)},
+                     {"unwrap_charts", l.unwrap.charts},
+                     {"covered_texels", t.covered_texels},
+                     {"centre_outside_texels", t.centre_outside_texels},
+                     {"overlapping_texels", t.overlapping_texels},
+                     {"corners_outside_unit", t.corners_outside_unit},
+                     {"triangles_without_uv", t.triangles_without_uv},
+                     {"triangles_degenerate_uv", t.triangles_degenerate_uv},
+                     {"charts", t.charts},
+                     {"seam_edges", t.seam_edges},
+                     {"seam_links", t.seam_links},
+                     {"inside_texels", t.inside_texels},
+                     {"inside_without_value", l.filled_without_value},
+                     {"padded_texels", l.padded_texels},
+                     {"samples", l.samples},
+                     {"seconds",
+                      {{"unwrap", l.seconds_unwrap},
+                       {"texels", l.seconds_texels},
+                       {"inside", l.seconds_inside},
+                       {"assemble", l.seconds_assemble}}}};
+  }
   nlohmann::json stats = nlohmann::json::object();
   for (const auto& [key, value] : s.method_stats) stats[key] = value;
   j["method_stats"] = stats;

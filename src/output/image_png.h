@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace aobox {
@@ -20,5 +21,24 @@ struct RgbImage {
 // Throws aobox::Error: usage unless `path` ends in .png, io when it cannot be
 // written, internal when the image is empty or inconsistent.
 void write_png(const std::string& path, const RgbImage& image);
+
+// Grey images (lightmaps): 8 or 16 bits per sample, optionally with alpha.
+struct GreyImage {
+  int width = 0, height = 0;
+  int bits = 8;        // 8 or 16
+  bool alpha = false;  // grey + alpha (2 samples per pixel)
+  bool srgb = false;   // samples are sRGB-encoded (sRGB chunk) rather than linear (gAMA 1.0)
+  std::vector<uint16_t> samples;  // row-major from the top row; 1 or 2 per pixel, 0 .. 2^bits - 1
+};
+
+// Writes `image` as a PNG (colour type grey or grey + alpha) with the given
+// tEXt chunks (keyword, text), through AtomicOutputFile. Throws as write_png.
+void write_grey_png(const std::string& path, const GreyImage& image,
+                    const std::vector<std::pair<std::string, std::string>>& text = {});
+
+// Reads any PNG as grey (+ alpha when it has one) at its own bit depth (8 or
+// 16); `srgb` is true when it has an sRGB chunk. Throws aobox::Error (io:
+// unreadable; invalid_input: not a PNG).
+GreyImage read_grey_png(const std::string& path);
 
 }  // namespace aobox

@@ -58,11 +58,16 @@ void add_bake_command(CLI::App& app, const CommonFlags& common, Runners& runners
     std::string quality = "default";
     float box_size = 0;     // 0 = the preset's
     int buffer_res = 0;     // 0 = the preset's
+    std::string padding = "16";
+    std::string normals = "smooth";
+    bool srgb = false;
   };
   auto args = std::make_shared<Args>();
-  CLI::App* cmd = app.add_subcommand("bake", "Bake per-vertex accessibility into a PLY or OBJ mesh");
+  CLI::App* cmd = app.add_subcommand(
+      "bake", "Bake per-vertex accessibility into a PLY or OBJ mesh, or with --texels a lightmap (EXR or PNG)");
   cmd->add_option("mesh", args->job.input, "Input mesh (.obj, .ply, .off, .stl)")->required();
-  cmd->add_option("-o,--output", args->job.output, "Output mesh (.ply or .obj)")->required();
+  cmd->add_option("-o,--output", args->job.output, "Output mesh (.ply or .obj), or lightmap (.exr or .png) with --texels")
+      ->required();
   cmd->add_option("--method", args->method, "Baker: mc (Monte Carlo reference) or cache (ambient boxes)")
       ->check(CLI::IsMember({"mc", "cache"}))
       ->capture_default_str();
@@ -91,6 +96,29 @@ void add_bake_command(CLI::App& app, const CommonFlags& common, Runners& runners
   cmd->add_option("--buffer-res", args->buffer_res,
                   "Cache: occlusion buffer cells per cube face edge (2..16; overrides the preset)")
       ->check(CLI::Range(2, 16));
+  // Lightmap mode (docs/lightmaps.md).
+  cmd->add_option("--texels", args->job.lightmap.texels,
+                  "Bake a lightmap of N x N texels from the mesh's UVs instead of per-vertex values")
+      ->check(CLI::Range(1, 16384));
+  cmd->add_option("--padding", args->padding, "Lightmap: texels of dilation around charts, or 'inf' to fill all")
+      ->capture_default_str();
+  cmd->add_flag("--half", args->job.lightmap.half, "Lightmap EXR: store Y as half float");
+  cmd->add_flag("--coverage", args->job.lightmap.coverage,
+                "Lightmap: add a coverage channel (EXR A, PNG alpha): 1 on covered texels");
+  cmd->add_option("--bits", args->job.lightmap.png_bits, "Lightmap PNG: 8 or 16 bits")
+      ->check(CLI::IsMember({8, 16}))
+      ->capture_default_str();
+  cmd->add_flag("--srgb", args->srgb, "Lightmap PNG: sRGB-encoded values (default linear)");
+  cmd->add_option("--supersample", args->job.lightmap.supersample, "Lightmap: S x S samples per texel, averaged")
+      ->check(CLI::Range(1, 8))
+      ->capture_default_str();
+  cmd->add_option("--normals", args->normals, "Lightmap: smooth (interpolated) or face normals")
+      ->check(CLI::IsMember({"smooth", "face"}))
+      ->capture_default_str();
+  cmd->add_option("--uv-set", args->job.lightmap.uv_set, "Lightmap: UV set to use (the formats read carry one: 0)")
+      ->capture_default_str();
+  cmd->add_flag("--unwrap", args->job.lightmap.unwrap,
+                "Lightmap: make a new UV layout and write it beside the lightmap as OUT_unwrapped.obj");
 
   runners.push_back([cmd, args, &common]() -> int {
     if (!*cmd) return -1;
@@ -101,12 +129,30 @@ void add_bake_command(CLI::App& app, const CommonFlags& common, Runners& runners
     job.cache = cache_preset(args->quality);
     if (args->box_size > 0) job.cache.box_size = args->box_size;
     if (args->buffer_res > 0) job.cache.buffer_resolution = args->buffer_res;
+    job.lightmap.padding = parse_padding(args->padding);
+    job.lightmap.normals = args->normals == "face" ? TexelNormals::face : TexelNormals::smooth;
+    job.lightmap.srgb = args->srgb;
     if (want_progress(common)) job.progress = make_terminal_progress_bar();
     BakeSummary s = run_bake(job);
     if (!job.report_path.empty()) write_text_file(job.report_path, bake_report_json(job, s));
     std::string warnings = warning_summary(s.check);
     if (!common.quiet && !warnings.empty())
       fmt::print(stderr, "aobox warning: {}: {}\n", job.input, warnings);
+    std::string lightmap_warnings = job.lightmap.texels > 0 ? lightmap_warning_summary(s.lightmap) : "";
+    if (!common.quiet && !lightmap_warnings.empty())
+      fmt::print(stderr, "aobox warning: {}: {}\n", job.input, lightmap_warnings);
+    if (common.verbose && job.lightmap.texels > 0) {
+      const TexelStats& t = s.lightmap.texels;
+      fmt::print(stderr,
+                 "aobox lightmap: {}x{} texels, {} covered ({} centres outside every triangle), {} samples, {} "
+                 "charts, {} seam edges ({} texel links), {} inside geometry (filled), {} padded\n",
+                 job.lightmap.texels, job.lightmap.texels, t.covered_texels, t.centre_outside_texels,
+                 s.lightmap.samples, t.charts, t.seam_edges, t.seam_links, t.inside_texels, s.lightmap.padded_texels);
+      if (!s.lightmap.unwrapped_mesh.empty())
+        fmt::print(stderr, "aobox lightmap: --unwrap: {} charts, {:.1f}% of the square, {:.4g} world units per texel -> {}\n",
+                   s.lightmap.unwrap.charts, 100.0 * s.lightmap.unwrap.fill, s.lightmap.unwrap.texel_world,
+                   s.lightmap.unwrapped_mesh);
+    }
     if (common.verbose)
       fmt::print(stderr,
                  "aobox: {} vertices, {} faces, {} rays traced; load {:.3f}s build {:.3f}s bake {:.3f}s write "

@@ -15,6 +15,8 @@
 #include "metrics/error_metrics.h"
 #include "output/atomic_file.h"
 #include "output/colour_ramp.h"
+#include "output/image_png.h"
+#include "output/lightmap.h"
 #include "output/mesh_writer.h"
 
 namespace aobox::cli {
@@ -25,6 +27,69 @@ namespace {
 // files are probably not bakes of one mesh: PLY keeps float positions, so
 // the same mesh written twice differs by ~1e-7 of its size.
 constexpr double kPositionTolerance = 1e-5;
+
+// Two lightmaps (.exr or .png): metrics over the texels covered in both
+// (coverage from an EXR A channel or PNG alpha; all texels when neither has
+// one), heatmap as a PNG image (docs/lightmaps.md).
+int compare_lightmaps(const std::string& ref_path, const std::string& test_path, const std::string& format,
+                      double threshold, const std::string& heatmap, double scale, bool quiet) {
+  if (!heatmap.empty()) {
+    if (file_suffix(heatmap) != "png")
+      throw file_error(ErrorCode::usage, heatmap, "the heatmap of two lightmaps is written as a .png image");
+    if (!(scale > 0)) throw Error(ErrorCode::usage, "--heatmap needs --heatmap-scale > 0 when --threshold is 0");
+    ensure_writable_target(heatmap);
+    ensure_not_same_file(ref_path, heatmap);
+    ensure_not_same_file(test_path, heatmap);
+  }
+  LightmapFile a = read_lightmap(ref_path), b = read_lightmap(test_path);
+  if (a.map.width != b.map.width || a.map.height != b.map.height)
+    throw Error(ErrorCode::invalid_input, fmt::format("{} is {}x{} texels but {} is {}x{}: not bakes of one layout",
+                                                      ref_path, a.map.width, a.map.height, test_path, b.map.width,
+                                                      b.map.height));
+  size_t n = a.map.value.size();
+  std::vector<uint8_t> mask(n);
+  for (size_t i = 0; i < n; ++i) mask[i] = a.map.covered(i) && b.map.covered(i);
+  if (!quiet && !a.has_coverage && !b.has_coverage)
+    fmt::print(stderr, "aobox warning: neither lightmap has a coverage channel (bake with --coverage): comparing all {} texels\n", n);
+  ErrorMetricOptions options;
+  options.threshold = threshold;
+  ErrorMetrics m = compute_error_metrics(a.map.value.data(), b.map.value.data(), n, mask.data(), options);
+  if (!heatmap.empty()) {
+    RgbImage img(a.map.width, a.map.height);
+    for (size_t i = 0; i < n; ++i) {
+      Rgb8 c = mask[i] ? error_ramp_colour(double(b.map.value[i]) - double(a.map.value[i]), scale) : Rgb8{0, 0, 0};
+      std::copy(c.begin(), c.end(), img.rgb.begin() + long(3 * i));
+    }
+    write_png(heatmap, img);
+  }
+  if (format == "json") {
+    nlohmann::json j = {{"reference", ref_path}, {"test", test_path}, {"width", a.map.width},
+                        {"height", a.map.height}, {"count", m.count}, {"non_finite", m.non_finite},
+                        {"rmse", m.rmse}, {"mae", m.mae}, {"mean_signed", m.mean_signed},
+                        {"p95_abs", m.p95_abs}, {"p99_abs", m.p99_abs}, {"max_abs", m.max_abs},
+                        {"max_abs_texel", {m.max_abs_index % size_t(a.map.width), m.max_abs_index / size_t(a.map.width)}},
+                        {"threshold", m.threshold}, {"over_threshold", m.over_threshold},
+                        {"over_threshold_fraction", m.over_threshold_fraction()}};
+    j["heatmap"] = heatmap.empty() ? nlohmann::json(nullptr)
+                                   : nlohmann::json({{"path", heatmap}, {"scale", scale}, {"ramp", "ColorBrewer RdYlBu reversed"}});
+    fmt::print("{}\n", j.dump(2));
+    return 0;
+  }
+  fmt::print("reference:    {} ({}x{} texels)\n", ref_path, a.map.width, a.map.height);
+  fmt::print("test:         {}\n", test_path);
+  fmt::print("compared:     {} covered texels\n", m.count);
+  fmt::print("rmse:         {:.6f}\n", m.rmse);
+  fmt::print("mae:          {:.6f}\n", m.mae);
+  fmt::print("mean signed:  {:+.6f} (B - A; > 0: B is more open)\n", m.mean_signed);
+  fmt::print("p95 |error|:  {:.6f}\n", m.p95_abs);
+  fmt::print("p99 |error|:  {:.6f}\n", m.p99_abs);
+  fmt::print("max |error|:  {:.6f} (texel {}, {})\n", m.max_abs, m.max_abs_index % size_t(a.map.width),
+             m.max_abs_index / size_t(a.map.width));
+  fmt::print("{:<14}{} ({:.2f}%)\n", fmt::format("over {:g}:", m.threshold), m.over_threshold,
+             100.0 * m.over_threshold_fraction());
+  if (!heatmap.empty()) fmt::print("heatmap:      {} (|error| 0 = blue, {:g} = red; black = not covered)\n", heatmap, scale);
+  return 0;
+}
 
 }  // namespace
 
@@ -55,6 +120,9 @@ void add_compare_command(CLI::App& app, const CommonFlags& common, Runners& runn
   runners.push_back([cmd, args, &common]() -> int {
     if (!*cmd) return -1;
     double scale = args->heatmap_scale > 0 ? args->heatmap_scale : args->threshold;
+    if (is_lightmap_path(args->reference) || is_lightmap_path(args->test))
+      return compare_lightmaps(args->reference, args->test, args->format, args->threshold, args->heatmap, scale,
+                               common.quiet);
     if (!args->heatmap.empty()) {
       if (file_suffix(args->heatmap) != "ply")
         throw file_error(ErrorCode::usage, args->heatmap, "the heatmap is written as .ply (it keeps negative errors)");

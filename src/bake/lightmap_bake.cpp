@@ -1,0 +1,199 @@
+// run_lightmap_bake: load -> (subdivide) -> (unwrap) -> check -> build ->
+// texel points -> inside test -> bake -> fill, pad -> write.
+#include <fmt/core.h>
+
+#include <cmath>
+
+#include "bake/bake_job.h"
+#include "core/error.h"
+#include "core/parallel.h"
+#include "core/timer.h"
+#include "mesh/mesh_io.h"
+#include "output/atomic_file.h"
+#include "output/plain_mesh_writer.h"
+#include "tracing/scene.h"
+
+namespace aobox {
+
+std::string unwrapped_mesh_path(const std::string& lightmap_path) {
+  size_t slash = lightmap_path.find_last_of('/');
+  size_t dot = lightmap_path.find_last_of('.');
+  std::string stem = (dot == std::string::npos || (slash != std::string::npos && dot < slash))
+                         ? lightmap_path
+                         : lightmap_path.substr(0, dot);
+  return stem + "_unwrapped.obj";
+}
+
+std::string lightmap_warning_summary(const LightmapStats& s) {
+  std::string out;
+  auto add = [&](const std::string& text) { out += (out.empty() ? "" : "; ") + text; };
+  const TexelStats& t = s.texels;
+  if (t.overlapping_texels)
+    add(
+        fmt::format("{} of {} covered texels ({:.1f}%) are covered by two or more UV charts, so the lightmap is "
+                    "wrong there: re-unwrap the mesh or use --unwrap",
+                    t.overlapping_texels, t.covered_texels,
+                    100.0 * double(t.overlapping_texels) / double(std::max<size_t>(1, t.covered_texels))));
+  if (t.corners_outside_unit)
+    add(fmt::format("{} UV corners outside [0, 1] (their texels outside the image are dropped)",
+                    t.corners_outside_unit));
+  if (t.triangles_without_uv)
+    add(fmt::format("{} triangles without UVs (not in the lightmap)", t.triangles_without_uv));
+  if (t.triangles_degenerate_uv)
+    add(fmt::format("{} triangles of zero UV area (not in the lightmap)", t.triangles_degenerate_uv));
+  return out;
+}
+
+BakeSummary run_lightmap_bake(const BakeJob& job) {
+  const LightmapOptions& lo = job.lightmap;
+  if (!is_lightmap_path(job.output))
+    throw file_error(ErrorCode::usage, job.output, "--texels writes a lightmap: the output must end in .exr or .png");
+  if (lo.texels > 16384)  // 16384^2 floats are 1 GiB already
+    throw Error(ErrorCode::usage, "--texels must be at most 16384");
+  if (lo.uv_set != 0)
+    throw Error(ErrorCode::usage,
+                "--uv-set " + std::to_string(lo.uv_set) + ": the meshes aobox reads carry one UV set (0)");
+  ensure_not_same_file(job.input, job.output);
+  ensure_writable_target(job.output);
+  std::string unwrapped = lo.unwrap ? unwrapped_mesh_path(job.output) : "";
+  if (!unwrapped.empty()) {
+    ensure_not_same_file(job.input, unwrapped);
+    ensure_writable_target(unwrapped);
+  }
+  if (!job.report_path.empty()) {
+    ensure_not_same_file(job.input, job.report_path);
+    ensure_writable_target(job.report_path);
+  }
+
+  ThreadLimit limit(job.threads);
+  BakeSummary summary;
+  summary.threads = limit.threads();
+  LightmapStats& ls = summary.lightmap;
+
+  Stopwatch clock;
+  Mesh mesh = read_mesh(job.input);
+  if (job.subdivision.levels > 0) {
+    Stopwatch subdivide_clock;
+    mesh = subdivide(mesh, job.subdivision, &summary.subdivision, job.input);
+    summary.seconds.subdivide = subdivide_clock.seconds();
+  }
+  if (lo.unwrap) {
+    Stopwatch unwrap_clock;
+    UnwrapOptions uo;
+    uo.resolution = lo.texels;
+    mesh = unwrap_mesh(mesh, uo, &ls.unwrap);
+    ls.seconds_unwrap = unwrap_clock.seconds();
+  } else if (!mesh.has_texcoords()) {
+    throw file_error(ErrorCode::invalid_input, job.input,
+                     "has no texture coordinates (UVs) for a lightmap: add --unwrap to make a lightmap layout "
+                     "(written beside the lightmap as OUT_unwrapped.obj)");
+  }
+  summary.check = check_mesh(mesh);
+  std::vector<Vec3f> normals = vertex_normals(mesh);
+  summary.seconds.load = clock.seconds() - summary.seconds.subdivide;
+
+  clock.restart();
+  Triangulation triangulation = triangulate(mesh);
+  std::unique_ptr<TracedScene> scene = TracedScene::build(mesh, triangulation);
+  Stopwatch texel_clock;
+  TexelOptions to;
+  to.width = to.height = lo.texels;
+  to.supersample = lo.supersample;
+  to.normals = lo.normals;
+  TexelPoints tp = texel_points(mesh, triangulation, normals, scene->frame(), to);
+  ls.seconds_texels = texel_clock.seconds();
+  Stopwatch inside_clock;
+  std::vector<uint8_t> inside = lo.inside_rays > 0
+                                    ? mark_texels_inside(*scene, triangulation, normals, tp, lo.inside_rays)
+                                    : std::vector<uint8_t>(tp.texels.size(), 0);
+  ls.seconds_inside = inside_clock.seconds();
+  const size_t K = tp.samples_per_texel();
+  std::vector<uint32_t> keep;
+  keep.reserve(tp.points.size());
+  for (size_t g = 0; g < tp.texels.size(); ++g)
+    if (!inside[g])
+      for (size_t k = 0; k < K; ++k) keep.push_back(uint32_t(g * K + k));
+  SamplePoints points = keep.size() == tp.points.size() ? std::move(tp.points) : subset_points(tp.points, keep);
+  ls.samples = points.size();
+  summary.seconds.build = clock.seconds();
+
+  clock.restart();
+  MonteCarloOptions mc = job.monte_carlo;
+  summary.max_distance = job.distance.resolve(summary.check.bounds.diagonal());
+  mc.max_distance = float(summary.max_distance);
+  std::vector<float> accessibility;
+  if (points.size() > 0 && job.method == BakeMethod::cache) {
+    CacheOptions cache = job.cache;
+    cache.seed = mc.seed;
+    cache.max_distance = mc.max_distance;
+    CacheStats stats;
+    accessibility = bake_cache(*scene, points, cache, job.progress, &stats);
+    summary.rays_traced = stats.rays_total();
+    summary.method_stats = stats.as_map();
+  } else if (points.size() > 0) {
+    MonteCarloStats stats;
+    accessibility = bake_monte_carlo(*scene, scene->frame(), points, mc, job.progress, &stats);
+    summary.rays_traced = stats.rays_traced;
+    summary.method_stats["points_without_normal"] = double(stats.points_without_normal);
+  }
+  summary.rays_traced += uint64_t(lo.inside_rays) * tp.texels.size();
+  summary.seconds.bake = clock.seconds();
+
+  clock.restart();
+  Lightmap map(lo.texels, lo.texels);
+  double sum = 0;
+  size_t baked = 0;
+  for (size_t g = 0, next = 0; g < tp.texels.size(); ++g) {
+    uint32_t t = tp.texels[g];
+    if (inside[g]) {
+      map.state[t] = TexelState::filled;
+      continue;
+    }
+    double texel_sum = 0;
+    for (size_t k = 0; k < K; ++k) texel_sum += accessibility[next++];
+    map.value[t] = float(texel_sum / double(K));
+    map.state[t] = TexelState::baked;
+    sum += map.value[t];
+    ++baked;
+  }
+  summary.mean_accessibility = baked ? sum / double(baked) : 0;
+  ls.filled_without_value = fill_marked_texels(map);
+  ls.padded_texels = pad_lightmap(map, lo.padding);
+  ls.texels = tp.stats;
+  ls.seconds_assemble = clock.seconds();
+
+  clock.restart();
+  LightmapWriteOptions wo;
+  wo.half = lo.half;
+  wo.coverage = lo.coverage;
+  wo.png_bits = lo.png_bits;
+  wo.srgb = lo.srgb;
+  std::string method_options =
+      job.method == BakeMethod::cache
+          ? fmt::format("box-size={:g} buffer-res={}", job.cache.box_size, job.cache.buffer_resolution)
+          : fmt::format("rays={}", mc.rays);
+  wo.attributes = {
+      {"aoboxVersion", AOBOX_VERSION},
+      {"aoboxInput", job.input},
+      {"aoboxMethod", to_string(job.method)},
+      {"aoboxMethodOptions", method_options},
+      {"aoboxSeed", std::to_string(mc.seed)},
+      {"aoboxMaxDistance", std::isfinite(summary.max_distance) ? fmt::format("{:.9g}", summary.max_distance) : "inf"},
+      {"aoboxTexels", std::to_string(lo.texels)},
+      {"aoboxSupersample", std::to_string(lo.supersample)},
+      {"aoboxNormals", to_string(lo.normals)},
+      {"aoboxPadding", lo.padding == kPaddingAll ? "inf" : std::to_string(lo.padding)},
+      {"aoboxUnwrap", lo.unwrap ? unwrapped : std::string("no")},
+      {"aoboxValue", "accessibility, 1 = open, 0 = occluded; linear"}};
+  write_lightmap(job.output, map, wo);
+  if (!unwrapped.empty()) {
+    PlainMeshWriteOptions mo;
+    mo.comment = std::string("aobox ") + AOBOX_VERSION + " --unwrap layout for " + job.output;
+    write_mesh(unwrapped, mesh, normals, mo);
+    ls.unwrapped_mesh = unwrapped;
+  }
+  summary.seconds.write = clock.seconds();
+  return summary;
+}
+
+}  // namespace aobox

@@ -1,0 +1,165 @@
+#include "points/unwrap.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <map>
+#include <numeric>
+
+#include "mesh/mesh_check.h"
+
+namespace aobox {
+
+namespace {
+
+uint32_t find(std::vector<uint32_t>& p, uint32_t a) {
+  while (p[a] != a) a = p[a] = p[p[a]];
+  return a;
+}
+
+// In-plane coordinates for the axis class (0..5 = +x, -x, +y, -y, +z, -z),
+// chosen so that u x v points along the class normal (no mirrored charts).
+std::array<double, 2> project(int axis_class, const Vec3d& p) {
+  switch (axis_class) {
+    case 0:
+      return {p.y, p.z};
+    case 1:
+      return {-p.y, p.z};
+    case 2:
+      return {p.z, p.x};
+    case 3:
+      return {-p.z, p.x};
+    case 4:
+      return {p.x, p.y};
+    default:
+      return {-p.x, p.y};
+  }
+}
+
+struct Rect {
+  double w = 0, h = 0;  // world units
+  double x = 0, y = 0;  // placed corner, UV units
+  uint32_t chart = 0;
+};
+
+// Shelf packing at `scale` with margin `m` (UV units): true when it fits.
+bool pack(std::vector<Rect>& rects, double scale, double m) {
+  double x = m, y = m, shelf = 0;
+  for (Rect& r : rects) {
+    double w = r.w * scale, h = r.h * scale;
+    if (w + 2 * m > 1.0 || h + 2 * m > 1.0) return false;
+    if (x + w + m > 1.0) {
+      x = m;
+      y += shelf + m;
+      shelf = 0;
+    }
+    r.x = x, r.y = y;
+    x += w + m;
+    shelf = std::max(shelf, h);
+    if (y + h + m > 1.0) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+Mesh unwrap_mesh(const Mesh& mesh, const UnwrapOptions& options, UnwrapStats* stats) {
+  const size_t F = mesh.face_count();
+  std::vector<int> axis(F);
+  for (size_t f = 0; f < F; ++f) {
+    Vec3d n = face_area_normal(mesh, f);
+    Vec3d a = abs(n);
+    int k = a.x >= a.y && a.x >= a.z ? 0 : (a.y >= a.z ? 1 : 2);
+    axis[f] = 2 * k + (n[k] < 0 ? 1 : 0);
+  }
+  // Weld by position, then join faces of one axis class across shared edges.
+  std::map<std::array<double, 3>, uint32_t> ids;
+  std::vector<uint32_t> weld(mesh.vertex_count());
+  for (size_t v = 0; v < mesh.vertex_count(); ++v) {
+    const Vec3d& p = mesh.positions[v];
+    weld[v] = ids.emplace(std::array<double, 3>{p.x, p.y, p.z}, uint32_t(ids.size())).first->second;
+  }
+  std::vector<uint32_t> parent(F);
+  std::iota(parent.begin(), parent.end(), 0u);
+  std::map<std::pair<uint32_t, uint32_t>, std::vector<uint32_t>> edges;
+  for (size_t f = 0; f < F; ++f) {
+    uint32_t b = mesh.face_offsets[f], k = mesh.face_size(f);
+    for (uint32_t c = 0; c < k; ++c) {
+      uint32_t a = weld[mesh.face_vertices[b + c]], d = weld[mesh.face_vertices[b + (c + 1) % k]];
+      if (a != d) edges[{std::min(a, d), std::max(a, d)}].push_back(uint32_t(f));
+    }
+  }
+  for (const auto& [key, faces] : edges)
+    for (size_t i = 1; i < faces.size(); ++i)
+      if (axis[faces[i]] == axis[faces[0]]) {
+        uint32_t x = find(parent, faces[i]), y = find(parent, faces[0]);
+        if (x != y) parent[std::max(x, y)] = std::min(x, y);
+      }
+  std::vector<uint32_t> chart(F), chart_id(F, UINT32_MAX);
+  uint32_t charts = 0;
+  for (size_t f = 0; f < F; ++f) {
+    uint32_t r = find(parent, uint32_t(f));
+    if (chart_id[r] == UINT32_MAX) chart_id[r] = charts++;
+    chart[f] = chart_id[r];
+  }
+  // Chart bounds in their projection planes.
+  std::vector<std::array<double, 4>> box(charts, {INFINITY, INFINITY, -INFINITY, -INFINITY});
+  for (size_t f = 0; f < F; ++f)
+    for (uint32_t c = mesh.face_offsets[f]; c < mesh.face_offsets[f + 1]; ++c) {
+      auto q = project(axis[f], mesh.positions[mesh.face_vertices[c]]);
+      auto& b = box[chart[f]];
+      b[0] = std::min(b[0], q[0]), b[1] = std::min(b[1], q[1]);
+      b[2] = std::max(b[2], q[0]), b[3] = std::max(b[3], q[1]);
+    }
+  std::vector<Rect> rects(charts);
+  double area = 0;
+  for (uint32_t c = 0; c < charts; ++c) {
+    rects[c] = {box[c][2] - box[c][0], box[c][3] - box[c][1], 0, 0, c};
+    area += rects[c].w * rects[c].h;
+  }
+  std::sort(rects.begin(), rects.end(),
+            [](const Rect& a, const Rect& b) { return a.h != b.h ? a.h > b.h : a.chart < b.chart; });
+  const double m = double(options.margin_texels) / options.resolution;
+  double largest = 0;
+  for (const Rect& r : rects) largest = std::max({largest, r.w, r.h});
+  double lo = 0, hi = std::min(area > 0 ? 1.0 / std::sqrt(area) : INFINITY, largest > 0 ? 1.0 / largest : INFINITY);
+  if (!std::isfinite(hi)) hi = 1.0;
+  for (int i = 0; i < 50; ++i) {  // 50 halvings: the scale to double precision
+    double mid = 0.5 * (lo + hi);
+    if (pack(rects, mid, m))
+      lo = mid;
+    else
+      hi = mid;
+  }
+  pack(rects, lo, m);
+  std::vector<std::array<double, 2>> origin(charts);
+  for (const Rect& r : rects) origin[r.chart] = {r.x, r.y};
+
+  Mesh out = mesh;
+  out.texcoords.clear();
+  out.corner_texcoord.assign(mesh.corner_count(), -1);
+  std::map<std::pair<uint32_t, uint32_t>, int32_t> uv_index;  // (chart, vertex) -> texcoord
+  for (size_t f = 0; f < F; ++f)
+    for (uint32_t c = mesh.face_offsets[f]; c < mesh.face_offsets[f + 1]; ++c) {
+      uint32_t v = mesh.face_vertices[c];
+      auto [it, inserted] = uv_index.emplace(std::make_pair(chart[f], v), int32_t(out.texcoords.size()));
+      if (inserted) {
+        auto q = project(axis[f], mesh.positions[v]);
+        const auto& b = box[chart[f]];
+        double u = origin[chart[f]][0] + (q[0] - b[0]) * lo, w = origin[chart[f]][1] + (q[1] - b[1]) * lo;
+        out.texcoords.push_back({float(u), float(w)});
+      }
+      out.corner_texcoord[c] = it->second;
+    }
+  if (stats) {
+    stats->charts = charts;
+    stats->scale = lo;
+    double used = 0;
+    for (const Rect& r : rects) used += r.w * r.h * lo * lo;
+    stats->fill = used;
+    stats->texel_world = lo > 0 ? 1.0 / (lo * options.resolution) : 0;
+  }
+  return out;
+}
+
+}  // namespace aobox

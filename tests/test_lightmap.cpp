@@ -1,0 +1,488 @@
+// Lightmap bakes: texel points (conservative coverage, seams), closed forms
+// per texel through both bakers, padding, EXR and PNG round trips read back
+// with OpenEXR and stb_image, and the real binary.
+#include <ImfChannelList.h>
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfInputFile.h>
+#include <ImfStringAttribute.h>
+#include <gtest/gtest.h>
+#include <half.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+
+#include <cmath>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#define STB_IMAGE_IMPLEMENTATION
+#define STB_IMAGE_STATIC
+#include <stb_image.h>
+
+#include "bake/bake_job.h"
+#include "core/error.h"
+#include "mesh/mesh_io.h"
+#include "output/lightmap.h"
+#include "output/lightmap_exr.h"
+#include "output/plain_mesh_writer.h"
+#include "points/texel_points.h"
+#include "points/unwrap.h"
+#include "scenes.h"
+#include "tracing/scene.h"
+
+namespace aobox {
+namespace {
+
+bool exists(const std::string& path) {
+  struct stat st {};
+  return ::stat(path.c_str(), &st) == 0;
+}
+
+std::string write_uv_mesh(const std::string& dir, const std::string& name, const Mesh& mesh) {
+  std::string p = dir + "/" + name;
+  write_mesh(p, mesh, vertex_normals(mesh));
+  return p;
+}
+
+// Bakes `mesh` (written as OBJ with its UVs) into an EXR and reads it back.
+ExrLightmap bake_lightmap(const Mesh& mesh, int texels, BakeMethod method, double distance, uint32_t rays,
+                          const std::string& tag, int padding = 0) {
+  std::string dir = test::temp_dir(tag);
+  BakeJob job;
+  job.input = write_uv_mesh(dir, "mesh.obj", mesh);
+  job.output = dir + "/lightmap.exr";
+  job.method = method;
+  job.monte_carlo.rays = rays;
+  job.cache = cache_preset("default");
+  if (std::isfinite(distance)) job.distance.value = distance;
+  job.lightmap.texels = texels;
+  job.lightmap.padding = padding;
+  job.lightmap.coverage = true;
+  run_bake(job);
+  return read_lightmap_exr(job.output);
+}
+
+float at(const Lightmap& m, double x, double y) {
+  return m.value[size_t(std::floor(y)) * size_t(m.width) + size_t(std::floor(x))];
+}
+
+// 4 standard errors of K independent samples (docs/accessibility.md §6).
+double tolerance(double a, uint32_t rays) { return 4.0 * std::sqrt(std::max(a * (1 - a), 0.01) / rays); }
+
+TEST(Lightmap, PlaneEveryCoveredTexelIsOne) {
+  for (BakeMethod method : {BakeMethod::monte_carlo, BakeMethod::cache}) {
+    ExrLightmap r = bake_lightmap(test::uv_plane(4), 32, method, INFINITY, 64, "lm-plane");
+    ASSERT_EQ(r.map.width, 32);
+    ASSERT_TRUE(r.has_coverage);
+    size_t covered = 0;
+    for (size_t i = 0; i < r.map.value.size(); ++i) {
+      if (r.map.state[i] != TexelState::baked) continue;
+      ++covered;
+      EXPECT_EQ(r.map.value[i], 1.0f) << "texel " << i << " method " << to_string(method);
+    }
+    EXPECT_EQ(covered, 32u * 32u);  // the UV map fills the square
+  }
+}
+
+TEST(Lightmap, InsideBoxFaceCentresEdgesCorners) {
+  const int R = 96;
+  const uint32_t K = 1024;
+  Mesh box = test::uv_box({0, 0, 0}, {1, 1, 1}, true, R);
+  ExrLightmap r = bake_lightmap(box, R, BakeMethod::monte_carlo, 0.2, K, "lm-box");
+  for (int f = 0; f < 6; ++f) {
+    double x0, y0, s;
+    test::uv_box_chart(f, R, x0, y0, s);
+    // Texel centres sit on the chart corners (x0, y0) + (i, j).
+    EXPECT_EQ(at(r.map, x0 + s / 2, y0 + s / 2), 1.0f) << "face " << f;  // 0.5 from every wall > D
+    EXPECT_NEAR(at(r.map, x0 + s / 2, y0), 0.5, tolerance(0.5, K)) << "edge middle, face " << f;
+    EXPECT_NEAR(at(r.map, x0, y0 + s / 2), 0.5, tolerance(0.5, K)) << "edge middle, face " << f;
+    EXPECT_NEAR(at(r.map, x0, y0), 0.25, tolerance(0.25, K)) << "corner, face " << f;
+    EXPECT_NEAR(at(r.map, x0 + s, y0 + s), 0.25, tolerance(0.25, K)) << "corner, face " << f;
+  }
+  // Unbounded: nothing escapes a closed box.
+  ExrLightmap dark = bake_lightmap(box, R, BakeMethod::monte_carlo, INFINITY, 64, "lm-box-dark");
+  for (size_t i = 0; i < dark.map.value.size(); ++i)
+    if (dark.map.state[i] == TexelState::baked) ASSERT_EQ(dark.map.value[i], 0.0f) << i;
+}
+
+TEST(Lightmap, CacheInsideBoxAndSeams) {
+  const int R = 96;
+  Mesh box = test::uv_box({0, 0, 0}, {1, 1, 1}, true, R);
+  ExrLightmap mc = bake_lightmap(box, R, BakeMethod::monte_carlo, 0.2, 1024, "lm-seam-mc");
+  ExrLightmap cache = bake_lightmap(box, R, BakeMethod::cache, 0.2, 1024, "lm-seam-cache");
+  // Against Monte Carlo over every covered texel.
+  double sum2 = 0;
+  size_t n = 0;
+  for (size_t i = 0; i < mc.map.value.size(); ++i)
+    if (mc.map.state[i] == TexelState::baked) sum2 += std::pow(double(cache.map.value[i] - mc.map.value[i]), 2), ++n;
+  double rmse = std::sqrt(sum2 / double(n));
+  EXPECT_LT(rmse, 0.03) << "cache vs MC (1024 rays) over " << n << " texels";
+
+  // Seams: the border texels of two charts that meet at a cube edge sample the
+  // same edge points; their values must agree.
+  Mesh plain = test::uv_box({0, 0, 0}, {1, 1, 1}, true, R);
+  std::unique_ptr<TracedScene> scene = TracedScene::build(plain, triangulate(plain));
+  TexelOptions to;
+  to.width = to.height = R;
+  TexelPoints tp = texel_points(plain, triangulate(plain), vertex_normals(plain), scene->frame(), to);
+  EXPECT_EQ(tp.stats.charts, 6u);
+  EXPECT_EQ(tp.stats.seam_edges, 12u);
+  EXPECT_GT(tp.stats.seam_links, 12u * 20u);
+  for (const ExrLightmap* m : {&mc, &cache}) {
+    double worst = 0, total = 0;
+    size_t pairs = 0;
+    for (size_t g = 0; g < tp.texels.size(); ++g)
+      for (uint32_t k = tp.points.neighbor_offsets[g]; k < tp.points.neighbor_offsets[g + 1]; ++k) {
+        uint32_t h = tp.points.neighbors[k];
+        if (tp.chart[h] == tp.chart[g]) continue;
+        // Only texel pairs at the same 3D point (both on the edge).
+        if (length(tp.points.position[h] - tp.points.position[g]) > 1e-4f) continue;
+        double d = std::fabs(double(m->map.value[tp.texels[g]] - m->map.value[tp.texels[h]]));
+        worst = std::max(worst, d), total += d, ++pairs;
+      }
+    ASSERT_GT(pairs, 100u);
+    // Stated bound: two 1024-ray estimates of one value differ by 0.022 (one
+    // standard deviation at A = 0.5); the cache shares buffers across seams.
+    EXPECT_LT(total / double(pairs), 0.03) << (m == &mc ? "mc" : "cache");
+    // Worst pair: 4 standard deviations for Monte Carlo; the cache's worst
+    // (0.157 measured) is where its near field and buffers switch on the two sides.
+    EXPECT_LT(worst, m == &mc ? 0.12 : 0.2) << (m == &mc ? "mc" : "cache");
+  }
+}
+
+TEST(Lightmap, SliverTriangleGetsItsTexels) {
+  const int R = 64;
+  Mesh m;
+  m.positions = {{0, 0, 0}, {8, 0, 0}, {4, 0.01, 0}};
+  // In UV the triangle is 0.8 wide and 0.1 texel tall: thinner than a texel.
+  m.texcoords = {{0.1f, 0.5f}, {0.9f, 0.5f}, {0.5f, 0.5f + 0.1f / R}};
+  m.add_face({0, 1, 2});
+  m.corner_texcoord = {0, 1, 2};
+  std::unique_ptr<TracedScene> scene = TracedScene::build(m, triangulate(m));
+  TexelOptions to;
+  to.width = to.height = R;
+  TexelPoints tp = texel_points(m, triangulate(m), vertex_normals(m), scene->frame(), to);
+  // The base lies on the border between rows 31 and 32 (v = 0.5); the
+  // triangle is above it (v > 0.5), i.e. in row 31. Columns 6.4 .. 57.6.
+  std::vector<int> expected;
+  for (int x = 6; x <= 57; ++x) expected.push_back(31 * R + x);
+  ASSERT_EQ(tp.texels.size(), expected.size());
+  for (size_t i = 0; i < expected.size(); ++i) EXPECT_EQ(int(tp.texels[i]), expected[i]);
+  EXPECT_EQ(tp.stats.centre_outside_texels, expected.size());  // no centre inside: nearest points
+  for (size_t i = 0; i < tp.points.size(); ++i) {
+    Vec3d p = scene->frame().to_world(tp.points.position[i]);
+    EXPECT_NEAR(p.z, 0.0, 1e-6);
+    EXPECT_GE(p.x, -1e-6);
+    EXPECT_LE(p.x, 8 + 1e-6);
+  }
+  // Baked: no covered texel without a value.
+  ExrLightmap r = bake_lightmap(m, R, BakeMethod::monte_carlo, INFINITY, 16, "lm-sliver");
+  size_t covered = 0;
+  for (size_t i = 0; i < r.map.value.size(); ++i)
+    if (r.map.state[i] == TexelState::baked) {
+      ++covered;
+      EXPECT_EQ(r.map.value[i], 1.0f);
+    }
+  EXPECT_EQ(covered, expected.size());
+}
+
+TEST(Lightmap, SupersampleAndFaceNormals) {
+  Mesh box = test::uv_box({0, 0, 0}, {1, 1, 1}, true, 48);
+  std::unique_ptr<TracedScene> scene = TracedScene::build(box, triangulate(box));
+  TexelOptions to;
+  to.width = to.height = 48;
+  to.supersample = 3;
+  to.normals = TexelNormals::face;
+  TexelPoints tp = texel_points(box, triangulate(box), vertex_normals(box), scene->frame(), to);
+  ASSERT_EQ(tp.points.size(), tp.texels.size() * 9);
+  for (size_t s = 0; s < tp.points.size(); ++s) {
+    Vec3f n = tp.points.normal[s];
+    EXPECT_NEAR(length(n), 1.0f, 1e-5f);
+    EXPECT_NEAR(max_component(abs(n)), 1.0f, 1e-5f);  // axis-aligned face normals
+    // Every sample has its 8 sibling samples as neighbours.
+    EXPECT_GE(tp.points.neighbor_offsets[s + 1] - tp.points.neighbor_offsets[s], 8u);
+  }
+}
+
+TEST(Lightmap, InsideGeometryTexelsAreMarkedAndFilled) {
+  // A floor 2 x 2 with its own UV chart, and a closed box standing on it that
+  // covers the floor's middle: floor texels under the box see its inside.
+  const int R = 64;
+  Mesh m = test::uv_plane(8);
+  for (Vec3d& p : m.positions) p = p * 2.0;
+  Mesh cube = test::box({0.75, 0.75, -0.25}, {1.25, 1.25, 0.25});
+  test::append(m, cube);
+  m.corner_texcoord.resize(m.corner_count(), -1);  // the box has no UVs: it only occludes
+  std::unique_ptr<TracedScene> scene = TracedScene::build(m, triangulate(m));
+  TexelOptions to;
+  to.width = to.height = R;
+  std::vector<Vec3f> normals = vertex_normals(m);
+  TexelPoints tp = texel_points(m, triangulate(m), normals, scene->frame(), to);
+  EXPECT_EQ(tp.stats.triangles_without_uv, 12u);
+  std::vector<uint8_t> inside = mark_texels_inside(*scene, triangulate(m), normals, tp);
+  // Texel centres at x = (i + 0.5) / 32 strictly inside (0.75, 1.25): i = 24 .. 39, 16 x 16.
+  size_t expected = 0;
+  for (size_t g = 0; g < tp.texels.size(); ++g) {
+    int x = int(tp.texels[g] % R), y = int(tp.texels[g] / R);
+    bool under = x >= 24 && x <= 39 && y >= 24 && y <= 39;
+    expected += under;
+    if (x >= 23 && x <= 40 && y >= 23 && y <= 40 && !(x == 23 || x == 40 || y == 23 || y == 40))
+      EXPECT_TRUE(inside[g]) << x << "," << y;
+    if (x < 22 || x > 41 || y < 22 || y > 41) EXPECT_FALSE(inside[g]) << x << "," << y;
+  }
+  EXPECT_GE(tp.stats.inside_texels, expected);
+  EXPECT_LE(tp.stats.inside_texels, expected + 4 * 18);  // at most the ring the box's walls cross
+
+  Lightmap map(4, 4);
+  for (size_t i = 0; i < 16; ++i) map.state[i] = TexelState::baked, map.value[i] = 0.5f;
+  map.state[5] = map.state[6] = TexelState::filled;
+  map.value[5] = map.value[6] = 0.0f;
+  EXPECT_EQ(fill_marked_texels(map), 0u);
+  EXPECT_FLOAT_EQ(map.value[5], 0.5f);
+  EXPECT_FLOAT_EQ(map.value[6], 0.5f);
+}
+
+TEST(Lightmap, PaddingReachesNAndInfFillsAll) {
+  const int W = 40, H = 30, N = 5;
+  Lightmap map(W, H);
+  for (int y = 10; y < 15; ++y)
+    for (int x = 12; x < 20; ++x)
+      map.state[size_t(y * W + x)] = TexelState::baked, map.value[size_t(y * W + x)] = 0.75f;
+  Lightmap inf = map;
+  pad_lightmap(map, N);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      int dx = std::max({12 - x, x - 19, 0}), dy = std::max({10 - y, y - 14, 0});
+      int chebyshev = std::max(dx, dy);
+      TexelState s = map.state[size_t(y * W + x)];
+      if (chebyshev == 0) continue;
+      if (chebyshev <= N) {
+        EXPECT_EQ(s, TexelState::padded) << x << "," << y;
+        EXPECT_FLOAT_EQ(map.value[size_t(y * W + x)], 0.75f);
+      } else {
+        EXPECT_EQ(s, TexelState::empty) << x << "," << y;
+      }
+    }
+  EXPECT_EQ(pad_lightmap(inf, kPaddingAll), size_t(W * H - 40));
+  EXPECT_EQ(inf.count(TexelState::empty), 0u);
+  EXPECT_EQ(parse_padding("inf"), kPaddingAll);
+  EXPECT_EQ(parse_padding("16"), 16);
+  EXPECT_THROW(parse_padding("-1"), Error);
+  EXPECT_THROW(parse_padding("abc"), Error);
+
+  // A bake: no empty texel within N of a chart of the box, and every padded
+  // texel continues its chart (within the chart's value range).
+  const int R = 96;
+  ExrLightmap r =
+      bake_lightmap(test::uv_box({0, 0, 0}, {1, 1, 1}, true, R), R, BakeMethod::monte_carlo, 0.2, 64, "lm-pad", 2);
+  for (int y = 0; y < R; ++y)
+    for (int x = 0; x < R; ++x) {
+      bool near_chart = false;
+      for (int dy = -2; dy <= 2; ++dy)
+        for (int dx = -2; dx <= 2; ++dx) {
+          int xx = x + dx, yy = y + dy;
+          if (xx >= 0 && yy >= 0 && xx < R && yy < R && r.map.state[size_t(yy * R + xx)] == TexelState::baked)
+            near_chart = true;
+        }
+      if (near_chart) EXPECT_GT(r.map.value[size_t(y * R + x)], 0.1f) << x << "," << y;
+    }
+}
+
+Lightmap random_map(int w, int h, unsigned seed) {
+  Lightmap m(w, h);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  for (size_t i = 0; i < m.value.size(); ++i) {
+    m.value[i] = u(rng);
+    m.state[i] = (i % 7) ? TexelState::baked : TexelState::empty;
+  }
+  return m;
+}
+
+TEST(Lightmap, ExrRoundTripFloatAndHalf) {
+  std::string dir = test::temp_dir("lm-exr");
+  Lightmap m = random_map(37, 23, 1);
+  for (bool half_y : {false, true}) {
+    std::string path = dir + (half_y ? "/h.exr" : "/f.exr");
+    LightmapWriteOptions o;
+    o.half = half_y;
+    o.coverage = true;
+    o.attributes = {{"aoboxVersion", AOBOX_VERSION}, {"aoboxMethod", "mc"}};
+    write_lightmap(path, m, o);
+    // Read back with OpenEXR itself.
+    Imf::InputFile file(path.c_str());
+    const Imf::Header& header = file.header();
+    EXPECT_EQ(header.compression(), Imf::ZIP_COMPRESSION);
+    ASSERT_NE(header.channels().findChannel("Y"), nullptr);
+    EXPECT_EQ(header.channels().findChannel("Y")->type, half_y ? Imf::HALF : Imf::FLOAT);
+    ASSERT_NE(header.channels().findChannel("A"), nullptr);
+    const auto* version = header.findTypedAttribute<Imf::StringAttribute>("aoboxVersion");
+    ASSERT_NE(version, nullptr);
+    EXPECT_EQ(version->value(), AOBOX_VERSION);
+    std::vector<float> y(m.value.size()), a(m.value.size());
+    Imf::FrameBuffer fb;
+    fb.insert("Y", Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(y.data()), sizeof(float), sizeof(float) * 37));
+    fb.insert("A", Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(a.data()), sizeof(float), sizeof(float) * 37));
+    file.setFrameBuffer(fb);
+    file.readPixels(0, 22);
+    for (size_t i = 0; i < y.size(); ++i) {
+      float expect = half_y ? float(half(m.value[i])) : m.value[i];
+      ASSERT_EQ(y[i], expect) << i;
+      ASSERT_EQ(a[i], m.covered(i) ? 1.0f : 0.0f) << i;
+    }
+    ExrLightmap back = read_lightmap_exr(path);
+    EXPECT_TRUE(back.has_coverage);
+    EXPECT_EQ(back.half, half_y);
+    for (size_t i = 0; i < y.size(); ++i) ASSERT_EQ(back.map.covered(i), m.covered(i));
+  }
+  EXPECT_FALSE(exists(dir + "/missing.exr"));
+  EXPECT_THROW(read_lightmap_exr(dir + "/missing.exr"), Error);
+}
+
+TEST(Lightmap, PngRoundTrip8And16BitLinearAndSrgb) {
+  std::string dir = test::temp_dir("lm-png");
+  Lightmap m = random_map(29, 17, 2);
+  for (int bits : {8, 16})
+    for (bool srgb : {false, true}) {
+      std::string path = dir + "/m" + std::to_string(bits) + (srgb ? "s" : "l") + ".png";
+      LightmapWriteOptions o;
+      o.png_bits = bits;
+      o.srgb = srgb;
+      o.coverage = true;
+      write_lightmap(path, m, o);
+      int w = 0, h = 0, ch = 0;
+      const double top = bits == 16 ? 65535.0 : 255.0;
+      ASSERT_EQ(stbi_is_16_bit(path.c_str()), bits == 16 ? 1 : 0);
+      std::vector<double> stored;
+      if (bits == 16) {
+        stbi_us* p = stbi_load_16(path.c_str(), &w, &h, &ch, 2);
+        ASSERT_NE(p, nullptr);
+        for (int i = 0; i < w * h * 2; ++i) stored.push_back(p[i]);
+        stbi_image_free(p);
+      } else {
+        stbi_uc* p = stbi_load(path.c_str(), &w, &h, &ch, 2);
+        ASSERT_NE(p, nullptr);
+        for (int i = 0; i < w * h * 2; ++i) stored.push_back(p[i]);
+        stbi_image_free(p);
+      }
+      ASSERT_EQ(w, 29);
+      ASSERT_EQ(h, 17);
+      EXPECT_EQ(ch, 2);
+      for (size_t i = 0; i < m.value.size(); ++i) {
+        double v = m.value[i];
+        if (srgb) v = v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1 / 2.4) - 0.055;
+        ASSERT_EQ(stored[2 * i], std::round(v * top)) << i;
+        ASSERT_EQ(stored[2 * i + 1], m.covered(i) ? top : 0.0) << i;
+      }
+      LightmapFile back = read_lightmap(path);
+      for (size_t i = 0; i < m.value.size(); ++i) {
+        // Quantisation: half a step (linear); sRGB steps are at most 13/255 wide near 1... near 0 1/(12.92*255).
+        double step = srgb ? 0.5 * 13.0 / top : 0.5 / top;
+        ASSERT_NEAR(back.map.value[i], m.value[i], step + 1e-6) << i;
+        ASSERT_EQ(back.map.covered(i), m.covered(i));
+      }
+    }
+}
+
+TEST(Lightmap, UnwrapMakesNonOverlappingChartsInTheSquare) {
+  Mesh m = test::box({0, 0, 0}, {1, 2, 3});
+  UnwrapStats stats;
+  UnwrapOptions uo;
+  uo.resolution = 128;
+  Mesh u = unwrap_mesh(m, uo, &stats);
+  EXPECT_EQ(stats.charts, 6u);
+  ASSERT_TRUE(u.has_texcoords());
+  for (const Vec2f& t : u.texcoords) {
+    EXPECT_GE(t.u, 0.0f);
+    EXPECT_LE(t.u, 1.0f);
+    EXPECT_GE(t.v, 0.0f);
+    EXPECT_LE(t.v, 1.0f);
+  }
+  std::unique_ptr<TracedScene> scene = TracedScene::build(u, triangulate(u));
+  TexelOptions to;
+  to.width = to.height = 128;
+  TexelPoints tp = texel_points(u, triangulate(u), vertex_normals(u), scene->frame(), to);
+  EXPECT_EQ(tp.stats.overlapping_texels, 0u);
+  EXPECT_EQ(tp.stats.charts, 6u);
+  EXPECT_GT(double(tp.stats.covered_texels), 0.3 * 128 * 128);  // a reasonable fill
+}
+
+// --- The real binary -----------------------------------------------------------
+
+struct CliRun {
+  int exit_code = -1;
+  std::string err;
+};
+
+CliRun run(const std::string& dir, const std::string& args) {
+  std::string err_file = dir + "/stderr.txt";
+  std::string cmd = std::string(AOBOX_BIN) + " " + args + " > /dev/null 2> " + err_file + " < /dev/null";
+  int status = std::system(cmd.c_str());
+  CliRun r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream in(err_file);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  r.err = ss.str();
+  return r;
+}
+
+TEST(LightmapCli, BakesExrAndPngThroughBothBakers) {
+  std::string dir = test::temp_dir("lm-cli");
+  std::string mesh = write_uv_mesh(dir, "box.obj", test::uv_box({0, 0, 0}, {1, 1, 1}, true, 48));
+  CliRun mc = run(dir, "bake " + mesh + " --texels 48 -o " + dir + "/mc.exr --distance 0.2 --rays 64 --coverage");
+  ASSERT_EQ(mc.exit_code, 0) << mc.err;
+  CliRun cache =
+      run(dir, "bake " + mesh + " --texels 48 -o " + dir + "/cache.exr --method cache --distance 0.2 --half");
+  ASSERT_EQ(cache.exit_code, 0) << cache.err;
+  CliRun png = run(dir, "bake " + mesh + " --texels 48 -o " + dir + "/mc.png --distance 0.2 --rays 64 --bits 16");
+  ASSERT_EQ(png.exit_code, 0) << png.err;
+  ExrLightmap e = read_lightmap_exr(dir + "/mc.exr");
+  ExrLightmap c = read_lightmap_exr(dir + "/cache.exr");
+  LightmapFile p = read_lightmap(dir + "/mc.png");
+  EXPECT_TRUE(c.half);
+  ASSERT_EQ(e.map.width, 48);
+  ASSERT_EQ(p.map.width, 48);
+  bool found = false;
+  for (const auto& [k, v] : e.attributes) found |= k == "aoboxMethod" && v == "mc";
+  EXPECT_TRUE(found);
+  // Same seed, same Monte Carlo values: the PNG holds them to 16 bits.
+  for (size_t i = 0; i < e.map.value.size(); ++i) ASSERT_NEAR(p.map.value[i], e.map.value[i], 0.5 / 65535 + 1e-7);
+  // Compare: lightmaps, metrics over covered texels, heatmap PNG.
+  CliRun cmp = run(dir, "compare " + dir + "/mc.exr " + dir + "/cache.exr --heatmap " + dir + "/heat.png");
+  EXPECT_EQ(cmp.exit_code, 0) << cmp.err;
+  EXPECT_TRUE(exists(dir + "/heat.png"));
+}
+
+TEST(LightmapCli, MeshWithoutUvsNamesUnwrapAndUnwrapWorks) {
+  std::string dir = test::temp_dir("lm-cli-unwrap");
+  std::string mesh = dir + "/box.obj";
+  test::write_obj(mesh, test::box({0, 0, 0}, {1, 1, 1}));
+  CliRun r = run(dir, "bake " + mesh + " --texels 32 -o " + dir + "/out.exr");
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_NE(r.err.find("--unwrap"), std::string::npos) << r.err;
+  EXPECT_FALSE(exists(dir + "/out.exr"));
+
+  CliRun u = run(dir, "bake " + mesh + " --texels 32 -o " + dir + "/out.png --unwrap --rays 16");
+  ASSERT_EQ(u.exit_code, 0) << u.err;
+  EXPECT_TRUE(exists(dir + "/out.png"));
+  ASSERT_TRUE(exists(dir + "/out_unwrapped.obj"));
+  Mesh back = read_mesh(dir + "/out_unwrapped.obj");
+  EXPECT_TRUE(back.has_texcoords());
+  EXPECT_EQ(back.vertex_count(), 8u);
+  // Rebaking the unwrapped mesh needs no --unwrap and gives the same lightmap.
+  CliRun again = run(dir, "bake " + dir + "/out_unwrapped.obj --texels 32 -o " + dir + "/again.png --rays 16");
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  LightmapFile p1 = read_lightmap(dir + "/out.png"), p2 = read_lightmap(dir + "/again.png");
+  size_t differ = 0;
+  for (size_t i = 0; i < p1.map.value.size(); ++i) differ += std::fabs(p1.map.value[i] - p2.map.value[i]) > 1.5 / 255;
+  EXPECT_EQ(differ, 0u);
+
+  CliRun no_texels = run(dir, "bake " + mesh + " -o " + dir + "/x.exr");
+  EXPECT_EQ(no_texels.exit_code, 1) << no_texels.err;
+  EXPECT_NE(no_texels.err.find("--texels"), std::string::npos) << no_texels.err;
+}
+
+}  // namespace
+}  // namespace aobox
