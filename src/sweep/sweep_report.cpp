@@ -34,8 +34,10 @@ std::string distance_text(const SweepResult& r) {
 
 // `paths`: name the cache file (not in published docs: it is a local path).
 std::string reference_text(const SweepResult& r, bool paths = true) {
-  std::string s = fmt::format("reference: Monte Carlo, {} rays per point on {} of {} points (seeded subset)",
-                              r.options.reference_rays, r.subset.size(), r.points);
+  std::string s = fmt::format("reference: Monte Carlo, {} rays per point on {}", r.options.reference_rays,
+                              r.subset.size() == r.points
+                                  ? fmt::format("all {} points", r.points)
+                                  : fmt::format("{} of {} points (seeded subset)", r.subset.size(), r.points));
   if (!paths)
     s += fmt::format(", baked in {:.2f} s on {} threads", r.reference_seconds, r.reference_threads);
   else if (r.reference_cached)
@@ -203,7 +205,7 @@ std::string sweep_markdown(const SweepResult& r, const std::string& plot_link) {
       r.vertices, r.triangles, r.subdivide_levels > 0 ? fmt::format(", subdivided {} levels", r.subdivide_levels) : "",
       distance_text(r), r.threads, r.load_seconds,
       r.subdivide_levels > 0 ? fmt::format(", subdivide {:.3f} s", r.subdivide_seconds) : "", r.build_seconds,
-      reference_text(r, false));
+      "R" + reference_text(r, false).substr(1));
   out += fmt::format(
       "| method | config | bake s | whole s | rays/pt | RMSE | MAE | mean err | p95 \\|e\\| | p99 \\|e\\| | max "
       "\\|e\\| "

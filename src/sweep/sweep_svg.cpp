@@ -236,11 +236,15 @@ std::string sweep_svg(const SweepResult& r) {
                       fmt::format("data-panel=\"{}\" data-label=\"{}\" data-seconds=\"{}\" data-rmse=\"{}\"",
                                   panel_names[p], esc(run.method + " " + run.label), num(x), num(run.metrics.rmse)));
         svg += "\n";
-        // Labels right of their marker, or left of it near the panel's right edge.
-        bool near_right = px(x) > left + 0.85 * kPanelWidth;
+        // Labels of the first and third family above their marker, of the
+        // second and fourth below, so that clustered curves overlap less;
+        // right of it, or left of it for the third and fourth family and near
+        // the panel's right edge.
+        bool left_side = (s % 4) >= 2 ? px(x) > left + 0.15 * kPanelWidth : px(x) > left + 0.85 * kPanelWidth;
+        double dy = s % 2 == 0 ? -6 : 15;
         svg += fmt::format("<text x=\"{:.2f}\" y=\"{:.2f}\" font-size=\"10\" fill=\"{}\"{}>{}</text>\n",
-                           near_right ? px(x) - 7 : px(x) + 7, py(run.metrics.rmse) - 6, style.colour,
-                           near_right ? " text-anchor=\"end\"" : "", esc(run.label));
+                           left_side ? px(x) - 7 : px(x) + 7, py(run.metrics.rmse) + dy, style.colour,
+                           left_side ? " text-anchor=\"end\"" : "", esc(run.label));
       }
     }
     svg += "</g>\n";
