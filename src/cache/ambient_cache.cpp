@@ -41,8 +41,6 @@ constexpr float kMinWeight = 1e-4f;
 // The near-field emptiness test gives up (and traces) after this many BVH
 // nodes: on a scan it is rarely empty, and a long search costs more than rays.
 constexpr uint32_t kNearTestNodes = 64;
-// Near fields are shared only between points whose normals differ by less.
-constexpr float kShareNormalDegrees = 25.0f;
 // Below this far-field accessibility the near factor A / A_far is meaningless.
 constexpr float kMinFarForFactor = 0.02f;
 
@@ -276,7 +274,7 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
 
   // --- Phase 3: near-field records ---------------------------------------------
   // Near fields are shared over the mesh neighbourhood: "records" (points of
-  // locally largest priority within `near_share_rings` rings, an independent
+  // locally largest priority within `near_record_rings` rings, an independent
   // set) trace theirs; after the buffers, every other point interpolates its
   // records' near-field factor A / A_far when they agree, and traces its own
   // near field where they do not (creases, contacts) or where it has none.
@@ -290,12 +288,13 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
       if (octree.leaf_of(p) != UINT32_MAX) cells.hemisphere_mask(points.normal[p], &hemisphere[p * size_t(W)]);
   });
   std::vector<uint8_t> is_record(n, 0);
+  const int record_rings = options.near_share_rings > 0 ? std::max(1, options.near_record_rings) : 0;
   {
     auto priority = [](size_t p) { return mix64(uint64_t(p) * 0x9e3779b97f4a7c15ull + 1); };
     std::vector<uint64_t> best(n), next(n);
     for (size_t p = 0; p < n; ++p) best[p] = octree.leaf_of(p) == UINT32_MAX ? 0 : priority(p);
     const std::vector<uint64_t> own = best;
-    for (int ring = 0; ring < options.near_share_rings; ++ring) {
+    for (int ring = 0; ring < record_rings; ++ring) {
       parallel_for(n, 4096, [&](size_t b, size_t e) {
         for (size_t p = b; p < e; ++p) {
           uint64_t m = best[p];
@@ -616,7 +615,7 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
   // way; otherwise their own near field.
   std::vector<uint8_t> shared(n, 0);
   std::vector<float> shared_factor(n, 1.0f);
-  const float share_cos = std::cos(kShareNormalDegrees * kPi / 180.0f);
+  const float share_cos = std::cos(std::clamp(options.near_share_degrees, 0.0f, 90.0f) * kPi / 180.0f);
   parallel_for(n, 1024, [&](size_t b, size_t e) {
     std::vector<uint32_t> ring, frontier, next_frontier;
     for (size_t p = b; p < e; ++p) {

@@ -32,9 +32,12 @@ struct CacheOptions {
   float refine_facing = 0.0f;      // ... on a surface turned against the point's (normals' dot below this)
   float horizon_degrees = 3.0f; // near-field geometry lower than this elevation is ignored (<= sin^2 = 0.3% error)
   uint32_t fallback_rays = 256; // Monte Carlo rays for points no corner serves
-  int near_share_rings = 2;     // near fields shared over this many mesh rings (0 = every point its own)
-  float near_share_spread = 0.05f;  // ... when the records' near factors differ by at most this
-  int near_share_min_records = 2;   // ... and at least this many records face the same way
+  // Shared near fields (docs/cache.md, measured on armadillo and its subdivisions):
+  int near_record_rings = 1;        // records: local priority maxima within this many mesh rings
+  int near_share_rings = 2;         // a point reads the records within this many rings (0 = no sharing)
+  float near_share_spread = 0.1f;   // ... when their near factors A / A_far differ by at most this
+  int near_share_min_records = 2;   // ... and at least this many of them
+  float near_share_degrees = 10.0f; // ... face within this angle of the point's normal (a smooth surface)
   uint64_t seed = 0;
   float max_distance = INFINITY;  // D in scene units
 };
