@@ -27,6 +27,49 @@ Mesh floor_and_wall(double size);
 // Axis-aligned closed box [lo, hi], faces pointing outwards.
 Mesh box(const Vec3d& lo, const Vec3d& hi);
 
+// --- Stiff and extreme cases (tests/test_stability.cpp, docs/stability.md) ---
+
+// `mesh` scaled by `scale` about the origin, then translated by `offset`.
+Mesh transformed(const Mesh& mesh, double scale, const Vec3d& offset);
+// Appends `part` (its vertices and faces, indices shifted) to `mesh`.
+void append(Mesh& mesh, const Mesh& part);
+// Rectangle at height z over the (possibly uneven) coordinates xs x ys, as
+// quads facing +z (or -z).
+Mesh graded_grid(const std::vector<double>& xs, const std::vector<double>& ys, double z, bool facing_up = true);
+// Coordinates from -extent to +extent, symmetric about 0, with steps growing
+// from `first` by `ratio` away from 0 (ratio 1: uniform steps).
+std::vector<double> graded_coordinates(double first, double ratio, double extent);
+// Closed cube [-half, half]^3 whose every face is four triangles around a
+// point `sliver` x edge length from one of its edges: each face has a sliver
+// of aspect ratio 1/sliver and three fan triangles with near-zero angles.
+Mesh sliver_cube(double half, double sliver);
+// Two walls of length 2 * half_length along x meeting at the x axis, opening
+// `opening_radians` about +z, with rows at the distances `rows` up the walls
+// (rows[0] = 0 is the crease, shared). inward: normals face into the V (a
+// narrow crack or the inside of a fold); else out of it (the outside of a fold).
+Mesh fold(double opening_radians, const std::vector<double>& rows, double half_length, int columns, bool inward);
+// A closed knife: a triangular prism along x with its edge on the x axis, apex
+// angle `apex_radians`, widening towards +z; `depth` deep, 2 * half_length long.
+Mesh knife(double apex_radians, double depth, double half_length);
+// An open-top slot (crack) of width w, depth d and length 2 * half_length
+// along x, cut into a block: floor z=0, walls y=+-w/2 up to z=d, and a rim
+// (z=d, |y| in [w/2, rim]). Floor rows are spread over the width.
+Mesh slot(double w, double d, double half_length, double rim, int columns);
+// `pages` half-planes of size x size sharing the spine along the x axis
+// (non-manifold edges when pages > 2), each an n x n grid sharing the spine's vertices.
+Mesh book(int pages, double size, int n);
+
+// `mesh` rotated by `radians` about the unit axis `axis` through the origin.
+Mesh rotated(const Mesh& mesh, const Vec3d& axis, double radians);
+// Closed cube [-half, half]^3, each face an n x n grid of its own vertices
+// (positions on shared edges repeat exactly, so it is watertight).
+Mesh grid_cube(double half, int n);
+// Closed cube [-half, half]^3 with T-junctions: each face is one quad on its
+// left half and a 2 x 2 grid on its right half, whose middle vertex lies on
+// the quad's edge without being one of its vertices (and the same along the
+// cube's edges, where neighbouring faces split differently).
+Mesh t_junction_cube(double half);
+
 // One query point (position in the frame of `frame`, unit normal).
 SamplePoints single_point(const SceneFrame& frame, const Vec3d& world_position, const Vec3f& normal);
 

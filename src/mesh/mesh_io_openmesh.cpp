@@ -12,6 +12,7 @@
 #include <OpenMesh/Core/System/omstream.hh>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <cstring>
 #include <sstream>
@@ -29,6 +30,10 @@ namespace OM = OpenMesh;
 // Cap on what a header may make us reserve up front: a file claiming 1e12
 // vertices must fail when the data runs out, not when memory does.
 constexpr size_t kMaxReserve = size_t(1) << 24;
+
+// Thrown by the importer when a file hands over more vertices and faces than
+// it has bytes (see MeshImporter::limit_elements).
+struct TooManyElements {};
 
 // OpenMesh's PLY reader stores custom properties (Options::Custom) in the
 // importer's kernel, indexed by vertex and face handle. This bare kernel only
@@ -48,6 +53,13 @@ class MeshImporter final : public OM::IO::BaseImporter {
  public:
   explicit MeshImporter(Mesh& mesh) : mesh_(mesh) {}
 
+  // Every vertex and face of a file takes at least one byte, so a file of N
+  // bytes holds at most N of them. OpenMesh's ascii PLY and OFF readers trust
+  // the header's counts and keep adding elements after the end of the file:
+  // a header claiming 1e12 vertices ran for minutes and grew without bound.
+  // Past `limit` elements the importer throws TooManyElements.
+  void limit_elements(size_t limit) { element_limit_ = limit; }
+
   // Keep the file's custom properties (read with Options::Custom) in `kernel`.
   void keep_custom_properties(PropertyKernel* kernel) { kernel_ = kernel; }
   OM::BaseKernel* kernel() override { return kernel_; }
@@ -63,6 +75,7 @@ class MeshImporter final : public OM::IO::BaseImporter {
   OM::HalfedgeHandle add_edge(OM::VertexHandle, OM::VertexHandle) override { return OM::HalfedgeHandle(); }
 
   OM::FaceHandle add_face(const VHandles& handles) override {
+    count_element();
     size_t face = mesh_.face_count();
     if (handles.size() < 3) {
       note_problem("face " + std::to_string(face) + " has " + std::to_string(handles.size()) +
@@ -167,7 +180,11 @@ class MeshImporter final : public OM::IO::BaseImporter {
   size_t n_edges() const override { return 0; }
 
  private:
+  void count_element() {
+    if (++elements_ > element_limit_) throw TooManyElements();
+  }
   OM::VertexHandle push_vertex(const Vec3d& p) {
+    count_element();
     mesh_.positions.push_back(p);
     if (kernel_) kernel_->add_vertex();
     if (!mesh_.file_normals.empty()) mesh_.file_normals.resize(mesh_.vertex_count());
@@ -192,6 +209,7 @@ class MeshImporter final : public OM::IO::BaseImporter {
   }
 
   Mesh& mesh_;
+  size_t elements_ = 0, element_limit_ = SIZE_MAX;
   PropertyKernel* kernel_ = nullptr;
   std::vector<uint32_t> scratch_;
   std::unordered_map<uint64_t, int32_t> texcoord_lookup_;
@@ -201,16 +219,22 @@ class MeshImporter final : public OM::IO::BaseImporter {
 // the reason can go into aobox's one-line error instead of a stray log line.
 class OpenMeshLogCapture {
  public:
-  OpenMeshLogCapture() {
+  // Some OpenMesh readers also write to std::cerr directly ("Unsupported
+  // entry type" for a bad PLY property type): that goes into the capture too,
+  // so an error stays one line. Reading happens before any thread starts.
+  OpenMeshLogCapture() : saved_cerr_(std::cerr.rdbuf(stray_.rdbuf())) {
     ::omerr().disconnect(std::cerr);
     ::omout().disable();
     ::omlog().disable();
     ::omerr().connect(captured_);
   }
-  ~OpenMeshLogCapture() { ::omerr().disconnect(captured_); }
+  ~OpenMeshLogCapture() {
+    ::omerr().disconnect(captured_);
+    std::cerr.rdbuf(saved_cerr_);
+  }
   std::string first_line() {
     ::omerr().flush();
-    std::string text = captured_.str(), line;
+    std::string text = captured_.str() + "\n" + stray_.str(), line;
     std::istringstream in(text);
     while (std::getline(in, line)) {
       line.erase(0, line.find_first_not_of(" \t\r"));
@@ -221,7 +245,8 @@ class OpenMeshLogCapture {
   }
 
  private:
-  std::ostringstream captured_;
+  std::ostringstream captured_, stray_;
+  std::streambuf* saved_cerr_;
 };
 
 // OpenMesh's OBJ reader drops a `v` line whose numbers do not parse (nan,
@@ -248,6 +273,39 @@ std::string find_bad_obj_vertex_line(const std::string& path) {
     if (parsed < 3) return "line " + std::to_string(number) + ": vertex has fewer than 3 coordinates";
   }
   return {};
+}
+
+// OpenMesh's PLY header parser loops forever, growing memory, on two kinds
+// of header: an element count that does not fit in 32 bits or is not a
+// number (it fails the stream: "element vertex 1000000000000" used 4.8 GB in
+// a minute), and a header cut off before end_header (it printed "Unsupported
+// entry type" millions of times). So aobox reads the header first and rejects
+// both, and a count above the file size (every element takes a byte or more).
+void check_ply_header(const std::string& path, uint64_t file_bytes) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  if (!std::getline(in, line) || line.compare(0, 3, "ply") != 0) return;  // not PLY: OpenMesh reports it
+  // A header is a few hundred bytes: end_header must come within 1 MiB.
+  constexpr size_t kMaxHeaderBytes = size_t(1) << 20;
+  for (size_t read = line.size() + 1; read < kMaxHeaderBytes && std::getline(in, line); read += line.size() + 1) {
+    std::istringstream fields(line);
+    std::string keyword, name, count;
+    fields >> keyword;
+    if (keyword == "end_header") return;
+    if (keyword != "element") continue;
+    fields >> name >> count;
+    while (!count.empty() && (count.back() == '\r' || count.back() == ' ')) count.pop_back();
+    bool digits = !count.empty() && count.size() <= 19 &&
+                  std::all_of(count.begin(), count.end(), [](unsigned char c) { return std::isdigit(c); });
+    if (!digits)
+      throw file_error(ErrorCode::invalid_input, path,
+                       "PLY header: element '" + name + "' has count '" + count + "', not a number");
+    if (std::stoull(count) > file_bytes)
+      throw file_error(ErrorCode::invalid_input, path,
+                       "PLY header: element '" + name + "' claims " + count + " entries, more than the file's " +
+                           std::to_string(file_bytes) + " bytes can hold (truncated or corrupt)");
+  }
+  throw file_error(ErrorCode::invalid_input, path, "PLY header has no end_header (truncated or corrupt)");
 }
 
 // Copies the per-vertex property `name` of type T into `values`; false when
@@ -309,8 +367,11 @@ Mesh read_mesh_impl(const std::string& path, const std::string* vertex_property,
                      "unknown mesh format '" + (suffix.empty() ? std::string("(no suffix)") : "." + suffix) +
                          "' (aobox reads .obj, .ply, .off, .stl)");
 
+  if (suffix == "ply") check_ply_header(path, uint64_t(st.st_size));
+
   Mesh mesh;
   MeshImporter importer(mesh);
+  importer.limit_elements(size_t(st.st_size));
   OM::IO::Options options;
   options += OM::IO::Options::VertexNormal;
   options += OM::IO::Options::VertexTexCoord;
@@ -328,6 +389,10 @@ Mesh read_mesh_impl(const std::string& path, const std::string* vertex_property,
     OpenMeshLogCapture log;
     try {
       ok = OM::IO::IOManager().read(path, importer, options);
+    } catch (const TooManyElements&) {
+      throw file_error(ErrorCode::invalid_input, path,
+                       "header claims more vertices and faces than the file's " + std::to_string(st.st_size) +
+                           " bytes can hold (truncated or corrupt)");
     } catch (const std::bad_alloc&) {
       throw file_error(ErrorCode::invalid_input, path, "header claims more data than can be held in memory");
     } catch (const std::exception& e) {

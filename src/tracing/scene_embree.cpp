@@ -122,7 +122,16 @@ void enable_fast_float_mode() {
 std::unique_ptr<TracedScene> TracedScene::build(const Mesh& mesh, const Triangulation& triangulation) {
   std::unique_ptr<TracedScene> ts(new TracedScene());
   Impl& im = *ts->impl_;
-  Box3d bounds = mesh.bounds();
+  // The frame fits the vertices the triangles use. A vertex no triangle uses
+  // (a stray point of a scan, 1e6 away) would otherwise move the local origin
+  // and grow the radius, and with it the ray offset, until the geometry lost
+  // its float precision: such a point made the inside of a unit sphere read
+  // open (tests/test_stability.cpp, IsolatedVertices). Unreferenced vertices
+  // still get local positions, only coarser ones far from the geometry.
+  Box3d bounds;
+  for (const auto& triangle : triangulation.triangles)
+    for (uint32_t v : triangle) bounds.extend(mesh.positions[v]);
+  if (bounds.empty()) bounds = mesh.bounds();
   im.frame.origin = bounds.center();
   double radius = 0.5 * bounds.diagonal();
   im.frame.radius = radius > 0 ? float(radius) : 1.0f;
