@@ -172,6 +172,10 @@ TEST(SweepCacheConfig, ParsesOverAPresetAndRefusesNonsense) {
   EXPECT_EQ(c.options.buffer_resolution, 10);
   EXPECT_EQ(c.options.near_factor, 3.0f);
   EXPECT_EQ(c.options.near_share_rings, 0);
+  aobox::SweepCacheConfig near = aobox::parse_sweep_cache_config("record_rings=2,min_records=3,share_degrees=20");
+  EXPECT_EQ(near.options.near_record_rings, 2);
+  EXPECT_EQ(near.options.near_share_min_records, 3);
+  EXPECT_EQ(near.options.near_share_degrees, 20.0f);
   EXPECT_EQ(c.options.refine_tolerance, fast.refine_tolerance);
   // quality applies first wherever it is written.
   EXPECT_EQ(aobox::parse_sweep_cache_config("k=20,quality=accurate").options.box_size, 20.0f);

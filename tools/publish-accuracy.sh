@@ -4,7 +4,8 @@
 # (docs/plots/NAME.svg), the raw numbers (NAME.csv, NAME.json) and the
 # section of the page (NAME.md), each recording machine, threads and commit.
 #
-#   tools/publish-accuracy.sh                 # every mesh (the last one has 1.7 M vertices)
+#   tools/publish-accuracy.sh                 # every mesh; the last one has 1.7 M vertices
+#                                             # (estimated from armadillo: half an hour on 2 cores)
 #   tools/publish-accuracy.sh bunny armadillo # only these; the page keeps the other sections
 #   tools/publish-accuracy.sh --list          # the mesh names
 #
@@ -46,7 +47,7 @@ while [[ $# -gt 0 ]]; do
     --quick) quick="--quick"; shift ;;
     --commit) commit_override="$2"; shift 2 ;;
     --list) for m in "${meshes[@]}"; do echo "${m%%|*}"; done; exit 0 ;;
-    -h|--help) sed -n '2,22p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,23p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     --*) echo "publish-accuracy: unknown option $1 (see --help)" >&2; exit 1 ;;
     *) break ;;
   esac

@@ -156,8 +156,16 @@ SweepCacheConfig parse_sweep_cache_config(const std::string& spec) {
       o.near_share_rings = int(number(name, value, 0, 16));
     else if (name == "spread" || name == "near_share_spread")
       o.near_share_spread = float(number(name, value, 0, 1));
+    else if (name == "record_rings" || name == "near_record_rings")
+      o.near_record_rings = int(number(name, value, 0, 16));
+    else if (name == "min_records" || name == "near_share_min_records")
+      o.near_share_min_records = int(number(name, value, 1, 1000));
+    else if (name == "share_degrees" || name == "near_share_degrees")
+      o.near_share_degrees = float(number(name, value, 0, 180));
     else
-      throw bad("unknown name '" + name + "' (quality, k, R, rho, tol, facing, horizon, fallback, rings, spread)");
+      throw bad("unknown name '" + name +
+                "' (quality, k, R, rho, tol, facing, horizon, fallback, rings, spread, record_rings, min_records, "
+                "share_degrees)");
   }
   return c;
 }

@@ -50,7 +50,9 @@ std::vector<SweepCacheConfig> default_sweep_cache_configs(bool variations = true
 // default, accurate; applied first), k or box_size (4..32), R or buffer_res
 // (2..16), rho or near_factor, tol or refine_tolerance, facing or
 // refine_facing, horizon or horizon_degrees, fallback or fallback_rays, rings
-// or near_share_rings, spread or near_share_spread (CacheOptions). The label is
+// or near_share_rings, spread or near_share_spread, record_rings or
+// near_record_rings, min_records or near_share_min_records, share_degrees or
+// near_share_degrees (CacheOptions). The label is
 // the text, the family "custom". Throws aobox::Error (usage) on an unknown
 // name or a value out of range.
 SweepCacheConfig parse_sweep_cache_config(const std::string& spec);

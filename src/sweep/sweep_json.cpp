@@ -32,7 +32,10 @@ nlohmann::json cache_options_json(const CacheOptions& o) {
           {"horizon_degrees", o.horizon_degrees},
           {"fallback_rays", o.fallback_rays},
           {"near_share_rings", o.near_share_rings},
-          {"near_share_spread", o.near_share_spread}};
+          {"near_share_spread", o.near_share_spread},
+          {"near_record_rings", o.near_record_rings},
+          {"near_share_min_records", o.near_share_min_records},
+          {"near_share_degrees", o.near_share_degrees}};
 }
 }  // namespace
 
