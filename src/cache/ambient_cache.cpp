@@ -232,32 +232,32 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
   keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
   std::vector<Buffer> buffers(keys.size());
   std::vector<uint32_t> deepest(keys.size(), 0), shallowest(keys.size(), AmbientOctree::kMaxDepth);
-  for (CornerUse& u : uses) {
-    uint32_t b = uint32_t(std::lower_bound(keys.begin(), keys.end(), u.key) - keys.begin());
-    u.key = b;
-    deepest[b] = std::max(deepest[b], u.depth);
-    shallowest[b] = std::min(shallowest[b], u.depth);
+  parallel_for(uses.size(), 4096, [&](size_t b, size_t e) {
+    for (size_t i = b; i < e; ++i)
+      uses[i].key = uint64_t(std::lower_bound(keys.begin(), keys.end(), uses[i].key) - keys.begin());
+  });
+  for (const CornerUse& u : uses) {
+    deepest[u.key] = std::max(deepest[u.key], u.depth);
+    shallowest[u.key] = std::min(shallowest[u.key], u.depth);
   }
   // One entry per buffer and point: a corner reached through boxes of two
   // sizes adds both tents, so the evaluation reads each buffer once.
   {
-    std::vector<uint32_t> merged_offsets(n + 1, 0);
+    std::vector<uint32_t> merged_offsets;
     std::vector<CornerUse> merged;
-    merged.reserve(uses.size());
-    for (size_t p = 0; p < n; ++p) {
-      size_t first = merged.size();
+    build_csr(n, merged_offsets, merged, [&](size_t p, std::vector<CornerUse>& out) {
+      size_t first = out.size();
       for (uint32_t u = use_offsets[p]; u < use_offsets[p + 1]; ++u) {
         bool found = false;
-        for (size_t k = first; k < merged.size() && !found; ++k)
-          if (merged[k].key == uses[u].key) {
-            merged[k].weight += uses[u].weight;
-            merged[k].depth = std::max(merged[k].depth, uses[u].depth);
+        for (size_t k = first; k < out.size() && !found; ++k)
+          if (out[k].key == uses[u].key) {
+            out[k].weight += uses[u].weight;
+            out[k].depth = std::max(out[k].depth, uses[u].depth);
             found = true;
           }
-        if (!found) merged.push_back(uses[u]);
+        if (!found) out.push_back(uses[u]);
       }
-      merged_offsets[p + 1] = uint32_t(merged.size());
-    }
+    });
     uses.swap(merged);
     use_offsets.swap(merged_offsets);
   }
