@@ -36,7 +36,8 @@ constexpr int kPaddingAll = std::numeric_limits<int>::max();
 // Texels in state `filled` take the mean of their 8 neighbours that have a
 // value (baked, or filled in an earlier pass), pass after pass, so holes fill
 // from their rims inwards. Returns how many stayed without a value (a chart
-// whose every texel is inside geometry); those keep their baked value.
+// whose every texel is inside geometry); those keep the value they had (0 in
+// a bake: they were not baked, and read as occluded).
 size_t fill_marked_texels(Lightmap& map);
 
 // Dilation: `passes` rings of empty texels around the covered ones each take
