@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstdint>
 #include <fstream>
+#include <cstdlib>
 #include <cstring>
 #include <sstream>
 #include <unordered_map>
@@ -308,6 +309,162 @@ void check_ply_header(const std::string& path, uint64_t file_bytes) {
   throw file_error(ErrorCode::invalid_input, path, "PLY header has no end_header (truncated or corrupt)");
 }
 
+// True when strtod reads all of `token` and the value is finite.
+bool is_finite_number(const std::string& token) {
+  char* end = nullptr;
+  double value = std::strtod(token.c_str(), &end);
+  return !token.empty() && end == token.c_str() + token.size() && std::isfinite(value);
+}
+
+// OpenMesh's OBJ reader drops a face line with fewer than 3 vertices without
+// a word ("f 1 2" vanished and the bake went on), so one pass over the face
+// lines finds such a line before it reads the file.
+std::string find_short_obj_face_line(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  for (size_t number = 1; std::getline(in, line); ++number) {
+    if (line.size() < 1 || line[0] != 'f' || (line.size() > 1 && line[1] != ' ' && line[1] != '\t')) continue;
+    std::istringstream fields(line.substr(1));
+    std::string token;
+    int corners = 0;
+    while (fields >> token && token[0] != '#') ++corners;
+    if (corners < 3)
+      return "line " + std::to_string(number) + ": face has " + std::to_string(corners) +
+             " vertices (at least 3 needed)";
+  }
+  return {};
+}
+
+// The vertex and face counts of an ascii OFF header (false when there are
+// none to read, e.g. a binary OFF). Leaves `in` after the counts' line.
+bool read_off_counts(std::istream& in, uint64_t& vertices, uint64_t& faces, size_t& line_number) {
+  std::string line;
+  auto next_line = [&]() {
+    while (std::getline(in, line)) {
+      ++line_number;
+      size_t first = line.find_first_not_of(" \t\r");
+      if (first != std::string::npos && line[first] != '#') return true;
+    }
+    return false;
+  };
+  if (!next_line() || line.find("OFF") == std::string::npos || line.find("BINARY") != std::string::npos) return false;
+  std::istringstream header(line.substr(line.find("OFF") + 3));
+  if (header >> vertices >> faces) return true;
+  if (!next_line()) return false;
+  std::istringstream counts(line);
+  return bool(counts >> vertices >> faces);
+}
+
+// Ascii OFF and PLY: a coordinate that is not a finite number ("nan", "inf",
+// garbage), or a file that ends early, derails OpenMesh's stream parser,
+// whose complaint is then about a face ("vertex index 1121975184 out of
+// range", "face 0 has 0 vertices"). Finds the vertex line at fault, or where
+// the file ends, to name it instead. Assumes one vertex and one face a line,
+// as every OFF and ascii PLY writer does.
+std::string find_bad_ascii_vertex_line(const std::string& path, const std::string& suffix) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  size_t number = 0;
+  auto next_line = [&](bool skip_comments) {
+    while (std::getline(in, line)) {
+      ++number;
+      size_t first = line.find_first_not_of(" \t\r");
+      if (first == std::string::npos) continue;
+      if (skip_comments && line[first] == '#') continue;
+      return true;
+    }
+    return false;
+  };
+  uint64_t vertices = 0, faces = 0;
+  if (suffix == "off") {
+    if (!read_off_counts(in, vertices, faces, number)) return {};
+  } else {
+    bool ascii = false, in_vertex = false;
+    while (next_line(false)) {
+      std::istringstream fields(line);
+      std::string keyword, a, b;
+      fields >> keyword >> a >> b;
+      if (keyword == "format") ascii = a == "ascii";
+      if (keyword == "element") in_vertex = a == "vertex";
+      if (keyword == "element" && a == "vertex") vertices = std::strtoull(b.c_str(), nullptr, 10);
+      if (keyword == "element" && a == "face") faces = std::strtoull(b.c_str(), nullptr, 10);
+      if (keyword == "element" && a != "vertex" && !in_vertex && vertices == 0) return {};  // vertices not first
+      if (keyword == "end_header") break;
+    }
+    if (!ascii) return {};
+  }
+  for (uint64_t v = 0; v < vertices; ++v) {
+    if (!next_line(suffix == "off"))
+      return "ends after " + std::to_string(v) + " of " + std::to_string(vertices) + " vertices (truncated)";
+    std::istringstream fields(line);
+    std::string token;
+    int count = 0;
+    while (fields >> token && (suffix != "off" || token[0] != '#')) {
+      if (!is_finite_number(token))
+        return "line " + std::to_string(number) + ": vertex coordinate '" + token + "' is not a finite number";
+      ++count;
+    }
+    if (count < 3) return "line " + std::to_string(number) + ": vertex has fewer than 3 coordinates";
+  }
+  for (uint64_t f = 0; f < faces; ++f)
+    if (!next_line(suffix == "off"))
+      return "ends after " + std::to_string(f) + " of " + std::to_string(faces) + " faces (truncated)";
+  return {};
+}
+
+// STL: OpenMesh tells binary from ascii by the file size, so a truncated
+// binary STL was read as ascii and reported "has no vertices", and a NaN
+// vertex silently dropped its triangle ("has no faces"). Checks the size of
+// a binary STL against its triangle count, and the vertex coordinates of
+// both kinds, before OpenMesh reads the file.
+void check_stl(const std::string& path, uint64_t file_bytes) {
+  std::ifstream in(path, std::ios::binary);
+  char head[84] = {};
+  in.read(head, sizeof head);
+  size_t got = size_t(in.gcount());
+  bool starts_solid = got >= 5 && std::string(head, 5) == "solid";
+  uint32_t triangles = 0;
+  if (got == sizeof head) std::memcpy(&triangles, head + 80, 4);
+  uint64_t binary_bytes = 84 + 50 * uint64_t(triangles);
+  // OpenMesh reads a binary STL only when its size matches its count exactly.
+  bool binary = got == sizeof head && file_bytes == binary_bytes;
+  if (!binary && !starts_solid) {
+    if (got < sizeof head)
+      throw file_error(ErrorCode::invalid_input, path,
+                       "is neither an ascii STL nor long enough for a binary STL (" + std::to_string(file_bytes) +
+                           " bytes)");
+    throw file_error(ErrorCode::invalid_input, path,
+                     "binary STL header claims " + std::to_string(triangles) + " triangles (" +
+                         std::to_string(binary_bytes) + " bytes), the file has " + std::to_string(file_bytes) +
+                         " (truncated or corrupt)");
+  }
+  if (binary) {
+    char record[50];
+    for (uint32_t t = 0; t < triangles && in.read(record, sizeof record); ++t) {
+      float xyz[9];
+      std::memcpy(xyz, record + 12, sizeof xyz);  // after the facet normal
+      for (float c : xyz)
+        if (!std::isfinite(c))
+          throw file_error(ErrorCode::invalid_input, path,
+                           "triangle " + std::to_string(t) + " has a non-finite vertex coordinate (NaN or Inf)");
+    }
+    return;
+  }
+  in.clear();
+  in.seekg(0);
+  std::string line;
+  for (size_t number = 1; std::getline(in, line); ++number) {
+    std::istringstream fields(line);
+    std::string keyword, token;
+    if (!(fields >> keyword) || keyword != "vertex") continue;
+    for (int k = 0; k < 3; ++k)
+      if (!(fields >> token) || !is_finite_number(token))
+        throw file_error(ErrorCode::invalid_input, path,
+                         "line " + std::to_string(number) + ": vertex coordinate '" + token +
+                             "' is not a finite number");
+  }
+}
+
 // Copies the per-vertex property `name` of type T into `values`; false when
 // the kernel has no such property of that type.
 template <typename T>
@@ -368,6 +525,11 @@ Mesh read_mesh_impl(const std::string& path, const std::string* vertex_property,
                          "' (aobox reads .obj, .ply, .off, .stl)");
 
   if (suffix == "ply") check_ply_header(path, uint64_t(st.st_size));
+  if (suffix == "stl") check_stl(path, uint64_t(st.st_size));
+  if (suffix == "obj") {
+    std::string short_face = find_short_obj_face_line(path);
+    if (!short_face.empty()) throw file_error(ErrorCode::invalid_input, path, short_face);
+  }
 
   Mesh mesh;
   MeshImporter importer(mesh);
@@ -400,20 +562,24 @@ Mesh read_mesh_impl(const std::string& path, const std::string* vertex_property,
     }
     reason = log.first_line();
   }
-  if (suffix == "obj" && (!importer.first_problem.empty() || !ok)) {
-    std::string bad = find_bad_obj_vertex_line(path);
+  // OFF is scanned every time: at the end of a file with fewer faces than
+  // its header claims, OpenMesh's reader repeats the last face it read.
+  bool failed = !importer.first_problem.empty() || !ok || mesh.vertex_count() == 0 || mesh.face_count() == 0;
+  if ((failed && (suffix == "obj" || suffix == "ply")) || suffix == "off") {
+    std::string bad = suffix == "obj" ? find_bad_obj_vertex_line(path) : find_bad_ascii_vertex_line(path, suffix);
     if (!bad.empty()) throw file_error(ErrorCode::invalid_input, path, bad);
   }
   if (!importer.first_problem.empty()) throw file_error(ErrorCode::invalid_input, path, importer.first_problem);
   if (!ok)
     throw file_error(ErrorCode::invalid_input, path,
                      "cannot be parsed as ." + suffix + (reason.empty() ? std::string() : " (" + reason + ")"));
-  if (mesh.vertex_count() == 0) throw file_error(ErrorCode::invalid_input, path, "has no vertices");
-  if (mesh.face_count() == 0) throw file_error(ErrorCode::invalid_input, path, "has no faces");
+  // Before the counts: a reader may drop the faces of a non-finite vertex.
   for (size_t v = 0; v < mesh.vertex_count(); ++v)
     if (!is_finite(mesh.positions[v]))
       throw file_error(ErrorCode::invalid_input, path,
                        "vertex " + std::to_string(v) + " has a non-finite coordinate (NaN or Inf)");
+  if (mesh.vertex_count() == 0) throw file_error(ErrorCode::invalid_input, path, "has no vertices");
+  if (mesh.face_count() == 0) throw file_error(ErrorCode::invalid_input, path, "has no faces");
 
   if (!options.vertex_has_normal()) mesh.file_normals.clear();
   if (mesh.has_file_normals()) mesh.file_normals.resize(mesh.vertex_count());

@@ -1,0 +1,303 @@
+// Bad input through the real binary (issue 6): every case must end with the
+// exit code README documents (1 usage, 2 I/O, 3 invalid input), one line
+// "aobox error: FILE: problem" on stderr (usage errors add the line "See
+// 'aobox --help'."), no output file and no temporary left behind, and the
+// input file byte for byte as it was. Complements Cli.HardErrorsExitCleanly
+// and Cli.UsageErrorsAndUnwritableOutput in test_cli.cpp, which cover a
+// missing file, a directory, an unknown suffix, no faces, NaN and an index
+// out of range in OBJ, an empty PLY, --rays 0, --method magic, --distance -1,
+// a bad output suffix, a missing -o, the input as output and a missing
+// output folder.
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "scenes.h"
+
+namespace {
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+bool exists(const std::string& path) {
+  struct stat st {};
+  return ::stat(path.c_str(), &st) == 0;
+}
+
+template <typename T>
+std::string bytes(const T& value) {
+  return std::string(reinterpret_cast<const char*>(&value), sizeof value);
+}
+std::string floats(std::initializer_list<float> values) {
+  std::string s;
+  for (float v : values) s += bytes(v);
+  return s;
+}
+std::string ints(std::initializer_list<int32_t> values) {
+  std::string s;
+  for (int32_t v : values) s += bytes(v);
+  return s;
+}
+
+const std::string kTriangleObj = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+const std::string kPlyAsciiHeader =
+    "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+    "element face 1\nproperty list uchar int vertex_indices\nend_header\n";
+// A binary PLY of one triangle; `vertices` replaces the 9 coordinates, `face` the face record.
+std::string binary_ply(const std::string& vertices, const std::string& face, const std::string& vertex_count = "3",
+                       const std::string& face_count = "1") {
+  return "ply\nformat binary_little_endian 1.0\nelement vertex " + vertex_count +
+         "\nproperty float x\nproperty float y\nproperty float z\nelement face " + face_count +
+         "\nproperty list uchar int vertex_indices\nend_header\n" + vertices + face;
+}
+const std::string kThreeVertices = floats({0, 0, 0, 1, 0, 0, 0, 1, 0});
+std::string face_record(std::initializer_list<int32_t> indices) {
+  return std::string(1, char(indices.size())) + ints(indices);
+}
+// A binary STL of `triangles` records, claiming `claimed` in its header.
+std::string binary_stl(uint32_t claimed, int triangles, float bad = 0.0f) {
+  std::string s(80, '\0');
+  s += bytes(claimed);
+  for (int t = 0; t < triangles; ++t) s += floats({0, 0, 1, 0, 0, 0, 1, bad, 0, 0, 1, 0}) + std::string(2, '\0');
+  return s;
+}
+
+struct CliRun {
+  int exit_code = -1;
+  std::string err;
+};
+
+class BadInput : public ::testing::Test {
+ protected:
+  std::string dir = aobox::test::temp_dir("bad-input");
+  std::string in_dir = dir + "/in", out_dir = dir + "/out";
+
+  void SetUp() override {
+    ASSERT_EQ(::mkdir(in_dir.c_str(), 0755), 0);
+    ASSERT_EQ(::mkdir(out_dir.c_str(), 0755), 0);
+  }
+  void TearDown() override {
+    ::chmod(out_dir.c_str(), 0755);
+    std::string cmd = "rm -rf " + dir;
+    std::system(cmd.c_str());
+  }
+
+  CliRun run(const std::string& args) {
+    std::string err_file = dir + "/stderr.txt";
+    std::string cmd = std::string(AOBOX_BIN) + " " + args + " > /dev/null 2> " + err_file + " < /dev/null";
+    int status = std::system(cmd.c_str());
+    CliRun r;
+    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.err = slurp(err_file);
+    return r;
+  }
+  std::string input(const std::string& name, const std::string& content) {
+    std::string path = in_dir + "/" + name;
+    aobox::test::write_text(path, content);
+    return path;
+  }
+  std::string listing(const std::string& folder) {
+    std::string text;
+    FILE* ls = popen(("ls -A " + folder).c_str(), "r");
+    char buf[256];
+    while (fgets(buf, sizeof buf, ls)) text += buf;
+    pclose(ls);
+    return text;
+  }
+
+  // Runs `args`, expects `code`, one error line naming `names` and containing
+  // `problem`, nothing in the output folder, and `input` unchanged.
+  void expect_clean_failure(const std::string& args, int code, const std::string& names, const std::string& problem,
+                            const std::string& input_path = "") {
+    SCOPED_TRACE(args);
+    std::system(("rm -f " + out_dir + "/* " + out_dir + "/.[!.]*").c_str());  // what an earlier case left
+    std::string before = input_path.empty() ? std::string() : slurp(input_path);
+    CliRun r = run(args);
+    EXPECT_EQ(r.exit_code, code) << r.err;
+    EXPECT_EQ(r.err.rfind("aobox error: ", 0), 0u) << r.err;
+    std::string first = r.err.substr(0, r.err.find('\n'));
+    if (!names.empty()) EXPECT_NE(first.find(names), std::string::npos) << r.err;
+    EXPECT_NE(first.find(problem), std::string::npos) << "expected '" << problem << "' in: " << r.err;
+    size_t lines = size_t(std::count(r.err.begin(), r.err.end(), '\n'));
+    if (code == 1) {
+      EXPECT_EQ(lines, 2u) << r.err;
+      EXPECT_NE(r.err.find("\nSee 'aobox --help'.\n"), std::string::npos) << r.err;
+    } else {
+      EXPECT_EQ(lines, 1u) << r.err;
+    }
+    EXPECT_EQ(listing(out_dir), "") << "output or temporary left behind";
+    if (!input_path.empty()) EXPECT_EQ(slurp(input_path), before) << "input changed";
+  }
+  void expect_invalid(const std::string& name, const std::string& content, const std::string& problem) {
+    std::string path = input(name, content);
+    expect_clean_failure("bake " + path + " -o " + out_dir + "/out.ply -q", 3, path, problem, path);
+  }
+};
+
+}  // namespace
+
+TEST_F(BadInput, EmptyFiles) {
+  for (const char* name : {"empty.obj", "empty.off", "empty.stl"}) expect_invalid(name, "", "file is empty");
+}
+
+TEST_F(BadInput, TruncatedFiles) {
+  // A binary PLY written by aobox itself, cut in half.
+  std::string whole = dir + "/whole.ply";
+  ASSERT_EQ(run(std::string("bake ") + AOBOX_MESHES + "/bunny.obj -o " + whole + " --rays 1 -q").exit_code, 0);
+  std::string ply = slurp(whole);
+  ASSERT_GT(ply.size(), 10000u);
+  expect_invalid("half.ply", ply.substr(0, ply.size() / 2), "cannot be parsed");
+  // Cut in the header, in the vertices, in a face line.
+  expect_invalid("header_cut.ply", ply.substr(0, ply.find("end_header") - 3), "truncated or corrupt");
+  expect_invalid("no_end_header.ply", kPlyAsciiHeader.substr(0, kPlyAsciiHeader.size() - 11), "no end_header");
+  expect_invalid("vertices_cut.ply", kPlyAsciiHeader + "0 0 0\n1 0", "line 11: vertex has fewer than 3 coordinates");
+  expect_invalid("cut.obj", kTriangleObj + "f 1 2 3\nf 1 2", "line 5: face has 2 vertices");
+  expect_invalid("cut.off", "OFF\n3 1 0\n0 0 0\n1 0", "vertex has fewer than 3 coordinates");
+  expect_invalid("cut_faces.off", "OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", "ends after 1 of 2 faces (truncated)");
+  expect_invalid("cut.stl", binary_stl(12, 6), "binary STL header claims 12 triangles");
+}
+
+TEST_F(BadInput, RandomBytes) {
+  std::mt19937 rng(2024);
+  for (const char* suffix : {"obj", "ply", "off", "stl"})
+    for (int k = 0; k < 3; ++k) {
+      std::string content(size_t(64 + 997 * k), '\0');
+      for (char& c : content) c = char(rng() & 0xff);
+      if (k == 2 && std::string(suffix) == "ply") content = "ply\n" + content;  // past the magic word
+      expect_invalid(std::string("random") + std::to_string(k) + "." + suffix, content, "");
+    }
+}
+
+TEST_F(BadInput, NotARegularReadableFile) {
+  std::string folder = in_dir + "/folder.ply";
+  ASSERT_EQ(::mkdir(folder.c_str(), 0755), 0);
+  expect_clean_failure("bake " + folder + " -o " + out_dir + "/out.ply", 2, folder, "is a directory");
+  std::string through_file = input("plain.obj", kTriangleObj + "f 1 2 3\n") + "/mesh.obj";
+  expect_clean_failure("bake " + through_file + " -o " + out_dir + "/out.ply", 2, through_file, "no such file");
+  if (::geteuid() != 0) {  // root reads anything
+    std::string locked = input("locked.obj", kTriangleObj + "f 1 2 3\n");
+    ::chmod(locked.c_str(), 0);
+    expect_clean_failure("bake " + locked + " -o " + out_dir + "/out.ply", 2, locked, "cannot be opened");
+    ::chmod(locked.c_str(), 0644);
+  }
+}
+
+TEST_F(BadInput, UnwritableOutputs) {
+  std::string in = input("t.obj", kTriangleObj + "f 1 2 3\n");
+  std::string out = out_dir + "/o.ply";
+  std::string folder = dir + "/folder.ply";
+  ASSERT_EQ(::mkdir(folder.c_str(), 0755), 0);
+  expect_clean_failure("bake " + in + " -o " + folder, 2, folder, "is a directory", in);
+  std::string not_a_folder = in + "/o.ply";
+  expect_clean_failure("bake " + in + " -o " + not_a_folder, 2, not_a_folder, "does not exist", in);
+  // A report that cannot be written fails the bake before it starts: no mesh either.
+  std::string report = dir + "/no/such/folder/r.json";
+  expect_clean_failure("bake " + in + " -o " + out + " --report " + report, 2, report, "does not exist", in);
+  if (::geteuid() != 0) {  // root writes anywhere
+    ::chmod(out_dir.c_str(), 0555);
+    expect_clean_failure("bake " + in + " -o " + out, 2, out, "not writable", in);
+    ::chmod(out_dir.c_str(), 0755);
+  }
+}
+
+TEST_F(BadInput, AbsurdCountsInHeaders) {
+  const std::string body = "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  auto ascii_ply = [&](const std::string& vertices, const std::string& faces) {
+    return "ply\nformat ascii 1.0\nelement vertex " + vertices +
+           "\nproperty float x\nproperty float y\nproperty float z\nelement face " + faces +
+           "\nproperty list uchar int vertex_indices\nend_header\n" + body;
+  };
+  // These used to hang OpenMesh's header parser (minutes, gigabytes).
+  expect_invalid("vertices_1e12.ply", ascii_ply("1000000000000", "1"), "claims 1000000000000 entries");
+  expect_invalid("faces_1e12.ply", ascii_ply("3", "1000000000000"), "claims 1000000000000 entries");
+  expect_invalid("count_word.ply", ascii_ply("many", "1"), "not a number");
+  expect_invalid("vertices_4e9.ply", binary_ply(kThreeVertices, face_record({0, 1, 2}), "4000000000"),
+                 "claims 4000000000 entries");
+  expect_invalid("vertices_300.ply", ascii_ply("300", "1"), "claims 300 entries");
+  expect_invalid("vertices_1e12.off", "OFF\n1000000000000 1 0\n" + body, "more vertices and faces than");
+  expect_invalid("faces_1e12.off", "OFF\n3 1000000000000 0\n" + body, "more vertices and faces than");
+  expect_invalid("triangles_4e9.stl", binary_stl(4000000000u, 1), "claims 4000000000 triangles");
+}
+
+TEST_F(BadInput, IndicesOutOfRange) {
+  expect_invalid("range_bin.ply", binary_ply(kThreeVertices, face_record({0, 1, 3})), "out of range");
+  expect_invalid("negative_bin.ply", binary_ply(kThreeVertices, face_record({0, 1, -1})), "out of range");
+  expect_invalid("zero.obj", kTriangleObj + "f 0 1 2\n", "out of range");
+  expect_invalid("relative.obj", kTriangleObj + "f -5 -6 -7\n", "out of range");
+  expect_invalid("negative.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 -1\n", "out of range");
+  expect_invalid("range.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n", "out of range");
+}
+
+TEST_F(BadInput, NonFiniteCoordinates) {
+  const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+  expect_invalid("nan_bin.ply", binary_ply(floats({0, 0, 0, nan, 0, 0, 0, 1, 0}), face_record({0, 1, 2})),
+                 "vertex 1 has a non-finite coordinate");
+  expect_invalid("inf_bin.ply", binary_ply(floats({0, 0, 0, 1, 0, 0, 0, -inf, 0}), face_record({0, 1, 2})),
+                 "vertex 2 has a non-finite coordinate");
+  expect_invalid("nan.ply", kPlyAsciiHeader + "0 0 0\nnan 0 0\n0 1 0\n3 0 1 2\n", "'nan' is not a finite number");
+  expect_invalid("inf.off", "OFF\n3 1 0\n0 0 0\n1 inf 0\n0 1 0\n3 0 1 2\n", "'inf' is not a finite number");
+  expect_invalid("overflow.obj", "v 0 0 0\nv 1e999 0 0\nv 0 1 0\nf 1 2 3\n", "non-finite coordinate (1e999)");
+  expect_invalid("minus_inf.obj", "v 0 0 0\nv 1 0 0\nv 0 -inf 0\nf 1 2 3\n", "non-finite coordinate (-inf)");
+  expect_invalid("inf_bin.stl", binary_stl(1, 1, inf), "triangle 0 has a non-finite vertex coordinate");
+  expect_invalid("nan_ascii.stl",
+                 "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex nan 0 0\nvertex 0 1 0\n"
+                 "endloop\nendfacet\nendsolid x\n",
+                 "line 5: vertex coordinate 'nan' is not a finite number");
+}
+
+TEST_F(BadInput, FacesWithFewerThanThreeVertices) {
+  expect_invalid("two.obj", kTriangleObj + "f 1 2\n", "line 4: face has 2 vertices");
+  expect_invalid("one.obj", kTriangleObj + "f 1 2 3\nf 3\n", "line 5: face has 1 vertices");
+  expect_invalid("two.ply", kPlyAsciiHeader + "0 0 0\n1 0 0\n0 1 0\n2 0 1\n", "face 0 has 2 vertices");
+  expect_invalid("none_bin.ply", binary_ply(kThreeVertices, face_record({})), "face 0 has 0 vertices");
+  expect_invalid("two.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n2 0 1\n", "face 0 has 2 vertices");
+}
+
+TEST_F(BadInput, OptionsOutOfRange) {
+  std::string in = input("t.obj", kTriangleObj + "f 1 2 3\n");
+  std::string bake = "bake " + in + " -o " + out_dir + "/o.ply ";
+  struct Option {
+    std::string args, names;
+  };
+  for (const Option& o : std::vector<Option>{{"--rays -1", "--rays"},
+                                             {"--rays 1048577", "--rays"},
+                                             {"--rays many", "--rays"},
+                                             {"--distance -5%", "--distance"},
+                                             {"--distance 0", "--distance"},
+                                             {"--distance nan", "--distance"},
+                                             {"--distance 5%%", "--distance"},
+                                             {"--box-size 1000", "--box-size"},
+                                             {"--method cache --box-size 1000", "--box-size"},
+                                             {"--buffer-res 100", "--buffer-res"},
+                                             {"--subdivide 20", "--subdivide"},
+                                             {"--subdivide -1", "--subdivide"},
+                                             {"--method MC", "--method"},
+                                             {"--method cache --quality best", "--quality"},
+                                             {"--threads -1", "--threads"},
+                                             {"--subdivide 1 --max-faces 0", "--max-faces"},
+                                             {"--subdivide 1 --scheme magic", "--scheme"},
+                                             {"--frobnicate", "--frobnicate"}})
+    expect_clean_failure(bake + o.args, 1, o.names, "", in);
+}
+
+TEST_F(BadInput, InfoOnBadInput) {
+  std::string big = input("vertices_1e12.ply", "ply\nformat ascii 1.0\nelement vertex 1000000000000\nend_header\n");
+  expect_clean_failure("info " + big, 3, big, "claims 1000000000000 entries", big);
+  std::string random = input("random.stl", std::string(300, '\x7f'));
+  expect_clean_failure("info " + random, 3, random, "", random);
+}
