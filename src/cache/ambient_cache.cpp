@@ -41,6 +41,13 @@ constexpr float kMinWeight = 1e-4f;
 // The near-field emptiness test gives up (and traces) after this many BVH
 // nodes: on a scan it is rarely empty, and a long search costs more than rays.
 constexpr uint32_t kNearTestNodes = 64;
+// Shared near fields need records around the point: the length of the mean of
+// their unit tangent directions at most this (1 = all on one side).
+constexpr float kShareMaxOneSided = 0.5f;
+// Probes a sharing point traces itself, and how far their open fraction may
+// differ from the records' (about 2.5 standard deviations of 16 probes at 0.5).
+constexpr uint32_t kShareProbes = 16;
+constexpr float kShareProbeTolerance = 0.3f;
 // Below this far-field accessibility the near factor A / A_far is meaningless.
 constexpr float kMinFarForFactor = 0.02f;
 
@@ -308,6 +315,16 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
     for (size_t p = 0; p < n; ++p) is_record[p] = octree.leaf_of(p) != UINT32_MAX && own[p] == best[p];
   }
 
+  // The near radius reaches past what every corner's buffer skips.
+  auto near_radius = [&](size_t p) {
+    float r_near = 0;
+    for (uint32_t u = use_offsets[p]; u < use_offsets[p + 1]; ++u) {
+      const Buffer& buf = buffers[uses[u].key];
+      r_near = std::fmax(r_near, buf.t_start + length(buf.position - points.position[p]));
+    }
+    return std::fmin(r_near, max_distance);
+  };
+
   // Usable corners: nothing between the point and the corner. Returns the rays traced.
   auto drop_hidden_corners = [&](size_t p, std::vector<Ray>& rays, std::vector<uint8_t>& hit) -> uint64_t {
     const Vec3f& x = points.position[p];
@@ -339,12 +356,7 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
     uint64_t* blocked = &near_blocked[p * size_t(W)];
     const Vec3f& x = points.position[p];
     near_done[p] = 1;
-    float r_near = 0;
-    for (uint32_t u = use_offsets[p]; u < use_offsets[p + 1]; ++u) {
-      const Buffer& buf = buffers[uses[u].key];
-      r_near = std::fmax(r_near, buf.t_start + length(buf.position - x));
-    }
-    r_near = std::fmin(r_near, max_distance);
+    float r_near = near_radius(p);
     float offset = ray_offset_distance(x, frame.radius);
     ++local_tests;
     if (!bvh.any_above_horizon(x, nrm, r_near, sin_horizon, 4.0f * offset, kNearTestNodes)) {
@@ -614,7 +626,25 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
   // rings, when those agree (spread below near_share_spread) and face the same
   // way; otherwise their own near field.
   std::vector<uint8_t> shared(n, 0);
-  std::vector<float> shared_factor(n, 1.0f);
+  std::vector<float> shared_factor(n, 1.0f), shared_open(n, 1.0f);
+  // Cosine-weighted fraction of a record's hemisphere its near field leaves open.
+  auto compute_near_open_fraction = [&](size_t q) {
+    const uint64_t* hemi = &hemisphere[q * size_t(W)];
+    const uint64_t* blocked = &near_blocked[q * size_t(W)];
+    double open = 0, total = 0;
+    for (int c = 0; c < cell_count; ++c) {
+      if (!test_bit(hemi, c)) continue;
+      double omega = dot(points.normal[q], cells.form_factor(c));
+      total += omega;
+      if (!test_bit(blocked, c)) open += omega;
+    }
+    return total > 0 ? float(open / total) : 1.0f;
+  };
+  std::vector<float> record_open(n, 1.0f);
+  parallel_for(n, 1024, [&](size_t b, size_t e) {
+    for (size_t q = b; q < e; ++q)
+      if (is_record[q] && octree.leaf_of(q) != UINT32_MAX) record_open[q] = compute_near_open_fraction(q);
+  });
   const float share_cos = std::cos(std::clamp(options.near_share_degrees, 0.0f, 90.0f) * kPi / 180.0f);
   parallel_for(n, 1024, [&](size_t b, size_t e) {
     std::vector<uint32_t> ring, frontier, next_frontier;
@@ -634,9 +664,10 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
           }
         frontier.swap(next_frontier);
       }
-      double wsum = 0, fsum = 0;
+      double wsum = 0, fsum = 0, osum = 0;
       float lo = INFINITY, hi = -INFINITY;
       int agreeing = 0;
+      Vec3f around;
       for (uint32_t q : ring) {
         if (!is_record[q] || needs_fallback[q]) continue;
         if (dot(points.normal[q], points.normal[p]) < share_cos) continue;
@@ -646,16 +677,61 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
         double w = 1.0 / (double(length(points.position[q] - points.position[p])) + 1e-30);
         wsum += w;
         fsum += w * factor;
+        osum += w * record_open[q];
         ++agreeing;
         lo = std::fmin(lo, factor);
         hi = std::fmax(hi, factor);
+        Vec3f d = points.position[q] - points.position[p];
+        around += normalize_or_zero(d - points.normal[p] * dot(d, points.normal[p]));
       }
-      if (agreeing >= std::max(1, options.near_share_min_records) && hi - lo <= options.near_share_spread) {
+      // Interpolate, never extrapolate: the records must lie around the point
+      // (their mean tangent direction short), not all to one side of it, as
+      // they do at a rim or the edge of a contact, where the near field jumps.
+      bool surrounded = agreeing > 0 && length(around) <= kShareMaxOneSided * float(agreeing);
+      if (agreeing >= std::max(1, options.near_share_min_records) && surrounded &&
+          hi - lo <= options.near_share_spread) {
         shared[p] = 1;
         shared_factor[p] = float(fsum / wsum);
+        shared_open[p] = float(osum / wsum);
       }
     }
   });
+  // A point about to share checks the records against a few probes of its
+  // own: cosine-distributed short rays whose open fraction must match the
+  // records' near-open fraction. This catches what agreement between records
+  // cannot, such as an interior point between two records on a rim.
+  {
+    std::atomic<uint64_t> probe_rays{0};
+    parallel_for(n, 512, [&](size_t b, size_t e) {
+      enable_fast_float_mode();
+      Ray rays[kShareProbes];
+      uint8_t hit[kShareProbes];
+      uint64_t local = 0;
+      for (size_t p = b; p < e; ++p) {
+        if (!shared[p]) continue;
+        const Vec3f& nrm = points.normal[p];
+        Vec3f origin = offset_ray_origin(points.position[p], nrm, frame.radius);
+        float r_near = near_radius(p);
+        Vec3f t, bt;
+        orthonormal_basis(nrm, t, bt);
+        HashStream rng(hash_combine(options.seed ^ 0x5eedull, p));
+        float su = rng.next(), sv = rng.next();
+        for (uint32_t i = 0; i < kShareProbes; ++i) {
+          float u, v;
+          rotated_hammersley(i, kShareProbes, su, sv, u, v);
+          Vec3f l = cosine_hemisphere(u, v);
+          rays[i] = {origin, 0.0f, t * l.x + bt * l.y + nrm * l.z, r_near};
+        }
+        scene.occluded(rays, kShareProbes, hit);
+        local += kShareProbes;
+        uint32_t open = 0;
+        for (uint32_t i = 0; i < kShareProbes; ++i) open += hit[i] ? 0u : 1u;
+        if (std::fabs(float(open) / float(kShareProbes) - shared_open[p]) > kShareProbeTolerance) shared[p] = 0;
+      }
+      probe_rays += local;
+    });
+    rays_near += probe_rays;
+  }
   uint64_t shared_count = 0;
   for (size_t p = 0; p < n; ++p) shared_count += shared[p];
   stats.points_near_shared = shared_count;
