@@ -25,7 +25,7 @@
 #include "mesh/mesh_io.h"
 #include "output/lightmap.h"
 #include "output/lightmap_exr.h"
-#include "output/plain_mesh_writer.h"
+#include "output/mesh_writer.h"
 #include "points/texel_points.h"
 #include "points/unwrap.h"
 #include "scenes.h"

@@ -10,7 +10,7 @@
 #include "core/timer.h"
 #include "mesh/mesh_io.h"
 #include "output/atomic_file.h"
-#include "output/plain_mesh_writer.h"
+#include "output/mesh_writer.h"
 #include "tracing/scene.h"
 
 namespace aobox {
@@ -187,7 +187,7 @@ BakeSummary run_lightmap_bake(const BakeJob& job) {
       {"aoboxValue", "accessibility, 1 = open, 0 = occluded; linear"}};
   write_lightmap(job.output, map, wo);
   if (!unwrapped.empty()) {
-    PlainMeshWriteOptions mo;
+    MeshWriteOptions mo;
     mo.comment = std::string("aobox ") + AOBOX_VERSION + " --unwrap layout for " + job.output;
     write_mesh(unwrapped, mesh, normals, mo);
     ls.unwrapped_mesh = unwrapped;

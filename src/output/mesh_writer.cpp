@@ -1,4 +1,4 @@
-// PLY and OBJ writers for baked meshes. Hand-written because OpenMesh's writers
+// PLY and OBJ writers for meshes, baked or plain. Hand-written because OpenMesh's writers
 // need a halfedge PolyMesh (which alters non-manifold input) and its OBJ writer
 // refuses vertex colours; the files are read back with OpenMesh in the tests.
 #include "output/mesh_writer.h"
@@ -28,30 +28,36 @@ void put(std::FILE* f, T value) {
   std::fwrite(&value, sizeof(T), 1, f);  // x86-64 is little-endian, as declared in the header
 }
 
+// `ao` empty: a plain mesh (positions, normals, faces), no value and no colour.
 void write_ply(std::FILE* f, const Mesh& mesh, const std::vector<Vec3f>& normals, const std::vector<float>& ao,
                const MeshWriteOptions& options) {
+  const bool baked = !ao.empty();
   std::fprintf(f, "ply\nformat %s 1.0\n", options.ascii ? "ascii" : "binary_little_endian");
   if (!options.comment.empty()) std::fprintf(f, "comment %s\n", options.comment.c_str());
   std::fprintf(f,
                "element vertex %zu\nproperty float x\nproperty float y\nproperty float z\n"
-               "property float nx\nproperty float ny\nproperty float nz\nproperty float ao\n"
-               "property uchar red\nproperty uchar green\nproperty uchar blue\n"
+               "property float nx\nproperty float ny\nproperty float nz\n%s"
                "element face %zu\nproperty list uchar int vertex_indices\nend_header\n",
-               mesh.vertex_count(), mesh.face_count());
+               mesh.vertex_count(),
+               baked ? "property float ao\nproperty uchar red\nproperty uchar green\nproperty uchar blue\n" : "",
+               mesh.face_count());
   for (size_t v = 0; v < mesh.vertex_count(); ++v) {
     const Vec3d& p = mesh.positions[v];
     const Vec3f& n = normals[v];
-    unsigned char g = accessibility_to_byte(ao[v]);
-    std::array<unsigned char, 3> c =
-        options.vertex_colours.empty() ? std::array<unsigned char, 3>{g, g, g} : options.vertex_colours[v];
-    if (options.ascii) {
-      std::fprintf(f, "%.9g %.9g %.9g %.7g %.7g %.7g %.7g %u %u %u\n", float(p.x), float(p.y), float(p.z), n.x, n.y,
-                   n.z, ao[v], c[0], c[1], c[2]);
-    } else {
-      put(f, float(p.x)), put(f, float(p.y)), put(f, float(p.z));
-      put(f, n.x), put(f, n.y), put(f, n.z), put(f, ao[v]);
-      put(f, c[0]), put(f, c[1]), put(f, c[2]);
+    if (options.ascii)
+      std::fprintf(f, "%.9g %.9g %.9g %.7g %.7g %.7g", float(p.x), float(p.y), float(p.z), n.x, n.y, n.z);
+    else
+      put(f, float(p.x)), put(f, float(p.y)), put(f, float(p.z)), put(f, n.x), put(f, n.y), put(f, n.z);
+    if (baked) {
+      unsigned char g = accessibility_to_byte(ao[v]);
+      std::array<unsigned char, 3> c =
+          options.vertex_colours.empty() ? std::array<unsigned char, 3>{g, g, g} : options.vertex_colours[v];
+      if (options.ascii)
+        std::fprintf(f, " %.7g %u %u %u", ao[v], c[0], c[1], c[2]);
+      else
+        put(f, ao[v]), put(f, c[0]), put(f, c[1]), put(f, c[2]);
     }
+    if (options.ascii) std::fputc('\n', f);
   }
   for (size_t face = 0; face < mesh.face_count(); ++face) {
     uint32_t begin = mesh.face_offsets[face], k = mesh.face_size(face);
@@ -69,9 +75,13 @@ void write_ply(std::FILE* f, const Mesh& mesh, const std::vector<Vec3f>& normals
 void write_obj(std::FILE* f, const Mesh& mesh, const std::vector<Vec3f>& normals, const std::vector<float>& ao,
                const MeshWriteOptions& options) {
   if (!options.comment.empty()) std::fprintf(f, "# %s\n", options.comment.c_str());
-  std::fprintf(f, "# vertex colours: grey = ambient accessibility (1 = open)\n");
+  if (!ao.empty()) std::fprintf(f, "# vertex colours: grey = ambient accessibility (1 = open)\n");
   for (size_t v = 0; v < mesh.vertex_count(); ++v) {
     const Vec3d& p = mesh.positions[v];
+    if (ao.empty()) {
+      std::fprintf(f, "v %.17g %.17g %.17g\n", p.x, p.y, p.z);
+      continue;
+    }
     float g = std::fmin(1.0f, std::fmax(0.0f, ao[v]));
     if (options.vertex_colours.empty()) {
       std::fprintf(f, "v %.17g %.17g %.17g %.6f %.6f %.6f\n", p.x, p.y, p.z, g, g, g);
@@ -105,15 +115,21 @@ unsigned char accessibility_to_byte(float a) {
   return (unsigned char)std::lround(a * 255.0f);
 }
 
-void write_baked_mesh(const std::string& path, const Mesh& mesh, const std::vector<Vec3f>& normals,
-                      const std::vector<float>& accessibility, const MeshWriteOptions& options) {
+namespace {
+
+void write_any(const std::string& path, const Mesh& mesh, const std::vector<Vec3f>& normals,
+               const std::vector<float>& accessibility, const MeshWriteOptions& options) {
   std::string suffix = file_suffix(path);
   if (suffix != "ply" && suffix != "obj")
     throw file_error(ErrorCode::usage, path, "unknown output format (aobox writes .ply and .obj meshes)");
-  if (normals.size() != mesh.vertex_count() || accessibility.size() != mesh.vertex_count())
-    throw Error(ErrorCode::internal, "write_baked_mesh: one normal and one value per vertex expected");
+  if (normals.size() != mesh.vertex_count())
+    throw Error(ErrorCode::internal, "write_mesh: one normal per vertex expected");
   if (!options.vertex_colours.empty() && options.vertex_colours.size() != mesh.vertex_count())
-    throw Error(ErrorCode::internal, "write_baked_mesh: one colour per vertex expected");
+    throw Error(ErrorCode::internal, "write_mesh: one colour per vertex expected");
+  // PLY's face lists count corners in a uchar.
+  for (size_t face = 0; suffix == "ply" && face < mesh.face_count(); ++face)
+    if (mesh.face_size(face) > 255)
+      throw file_error(ErrorCode::invalid_input, path, "PLY faces have at most 255 corners (write .obj instead)");
   AtomicOutputFile out(path);
   {
     FilePtr f(std::fopen(out.temp_path().c_str(), options.ascii || suffix == "obj" ? "w" : "wb"));
@@ -128,6 +144,20 @@ void write_baked_mesh(const std::string& path, const Mesh& mesh, const std::vect
     if (std::fclose(f.release()) != 0) throw file_error(ErrorCode::io, path, "write failed (disk full?)");
   }
   out.commit();
+}
+
+}  // namespace
+
+void write_baked_mesh(const std::string& path, const Mesh& mesh, const std::vector<Vec3f>& normals,
+                      const std::vector<float>& accessibility, const MeshWriteOptions& options) {
+  if (accessibility.size() != mesh.vertex_count())
+    throw Error(ErrorCode::internal, "write_baked_mesh: one value per vertex expected");
+  write_any(path, mesh, normals, accessibility, options);
+}
+
+void write_mesh(const std::string& path, const Mesh& mesh, const std::vector<Vec3f>& normals,
+                const MeshWriteOptions& options) {
+  write_any(path, mesh, normals, {}, options);
 }
 
 }  // namespace aobox

@@ -27,6 +27,11 @@ struct MeshWriteOptions {
 void write_baked_mesh(const std::string& path, const Mesh& mesh, const std::vector<Vec3f>& normals,
                       const std::vector<float>& accessibility, const MeshWriteOptions& options = {});
 
+// A mesh without baked values (`aobox subdivide`, `--unwrap`): the same files
+// without `ao` and colours (OBJ: plain `v x y z`). Same errors.
+void write_mesh(const std::string& path, const Mesh& mesh, const std::vector<Vec3f>& normals,
+                const MeshWriteOptions& options = {});
+
 // Grey value of an accessibility (0..1 -> 0..255, rounded, clamped).
 unsigned char accessibility_to_byte(float a);
 

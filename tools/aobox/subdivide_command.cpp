@@ -8,7 +8,7 @@
 #include "mesh/mesh_check.h"
 #include "mesh/mesh_io.h"
 #include "output/atomic_file.h"
-#include "output/plain_mesh_writer.h"
+#include "output/mesh_writer.h"
 #include "subdivision/subdivision.h"
 
 namespace aobox::cli {
@@ -78,7 +78,7 @@ void add_subdivide_command(CLI::App& app, const CommonFlags& common, Runners& ru
       for (const std::string& w : stats.warnings)
         fmt::print(stderr, "aobox warning: {}: OpenSubdiv: {}\n", args->input, w);
     if (common.verbose) print_subdivision_stats(args->input, stats);
-    PlainMeshWriteOptions write_options;
+    MeshWriteOptions write_options;
     write_options.ascii = args->ascii;
     write_options.comment = std::string("aobox ") + AOBOX_VERSION +
                             " subdivide levels=" + std::to_string(options.levels) +
