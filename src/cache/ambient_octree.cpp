@@ -6,6 +6,7 @@
 #include <atomic>
 #include <cmath>
 
+#include "core/morton.h"
 #include "core/parallel.h"
 
 namespace aobox {
@@ -15,15 +16,6 @@ namespace {
 constexpr int kBits = AmbientOctree::kMaxDepth;
 constexpr uint32_t kLattice = 1u << kBits;
 
-uint64_t spread3(uint32_t v) {
-  uint64_t x = v & 0x1fffff;
-  x = (x | x << 32) & 0x1f00000000ffffull;
-  x = (x | x << 16) & 0x1f0000ff0000ffull;
-  x = (x | x << 8) & 0x100f00f00f00f00full;
-  x = (x | x << 4) & 0x10c30c30c30c30c3ull;
-  x = (x | x << 2) & 0x1249249249249249ull;
-  return x;
-}
 
 // Representative points of a node for the multi-surface test: a few spread
 // over its Morton-ordered range (testing every point would cost as much as
@@ -62,7 +54,7 @@ AmbientOctree::AmbientOctree(const SamplePoints& points, const TriangleBvh& bvh,
       uint32_t x = uint32_t(std::clamp(q.x, 0.0f, float(kLattice - 1)));
       uint32_t y = uint32_t(std::clamp(q.y, 0.0f, float(kLattice - 1)));
       uint32_t z = uint32_t(std::clamp(q.z, 0.0f, float(kLattice - 1)));
-      keyed[i] = {spread3(x) | spread3(y) << 1 | spread3(z) << 2, active[i]};
+      keyed[i] = {morton3(x, y, z), active[i]};
     }
   });
   tbb::parallel_sort(keyed.begin(), keyed.end());

@@ -5,21 +5,14 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/morton.h"
+
 namespace aobox {
 
 namespace {
 
 constexpr uint32_t kLeafSize = 4;
 
-uint64_t spread_bits(uint64_t x) {
-  x &= 0x1fffff;
-  x = (x | x << 32) & 0x1f00000000ffffull;
-  x = (x | x << 16) & 0x1f0000ff0000ffull;
-  x = (x | x << 8) & 0x100f00f00f00f00full;
-  x = (x | x << 4) & 0x10c30c30c30c30c3ull;
-  x = (x | x << 2) & 0x1249249249249249ull;
-  return x;
-}
 
 // Largest value of dot(n, x) over box b (its support function).
 float support(const Vec3f& lo, const Vec3f& hi, const Vec3f& n) {
@@ -104,8 +97,7 @@ TriangleBvh::TriangleBvh(const std::vector<Vec3f>& positions, const std::vector<
   std::vector<std::pair<uint64_t, uint32_t>> keyed(n);
   for (size_t t = 0; t < n; ++t) {
     Vec3f c = (bounds[t].center() - all.lo) * scale;
-    keyed[t] = {spread_bits(uint64_t(c.x)) | spread_bits(uint64_t(c.y)) << 1 | spread_bits(uint64_t(c.z)) << 2,
-                uint32_t(t)};
+    keyed[t] = {morton3(uint32_t(c.x), uint32_t(c.y), uint32_t(c.z)), uint32_t(t)};
   }
   tbb::parallel_sort(keyed.begin(), keyed.end());
   order_.resize(n);
