@@ -1,6 +1,6 @@
 # Google Benchmark harness for the hot paths (not part of the default test
 # suite; only a quick smoke run is). Run: build/bench/aobox_bench
-add_executable(aobox_bench bench_tracing.cpp)
+add_executable(aobox_bench bench_tracing.cpp bench_cache.cpp)
 target_compile_options(aobox_bench PRIVATE -Wall -Wextra)
 # embree directly: the plain rtcOccluded1 baseline is written against Embree's
 # own API, so that it measures Embree and nothing of aobox's.
@@ -15,6 +15,6 @@ if(AOBOX_BUILD_TESTS)
   # reported by SkipWithError as "ERROR OCCURRED", which fails the test; so
   # does a filter that matches nothing).
   add_test(NAME aobox_bench_smoke
-           COMMAND aobox_bench --benchmark_min_time=0.01 "--benchmark_filter=/points:1024/rays:64/threads:1/")
+           COMMAND aobox_bench --benchmark_min_time=0.01 "--benchmark_filter=/points:1024/rays:64/threads:1/|BM_BoxVisibilityTest/8")
   set_tests_properties(aobox_bench_smoke PROPERTIES TIMEOUT 60 FAIL_REGULAR_EXPRESSION "ERROR OCCURRED;Failed to match")
 endif()
