@@ -1,7 +1,7 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-add_library(aobox_test_scenes STATIC scenes.cpp)
+add_library(aobox_test_scenes STATIC scenes.cpp cli_support.cpp)
 target_link_libraries(aobox_test_scenes PUBLIC aobox_core)
 target_include_directories(aobox_test_scenes PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 

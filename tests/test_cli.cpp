@@ -12,40 +12,20 @@
 #include <sstream>
 
 #include "output/mesh_writer.h"
+#include "cli_support.h"
 #include "scenes.h"
 
 namespace {
 
-struct CliRun {
-  int exit_code = -1;
-  std::string err;
-};
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-bool exists(const std::string& path) {
-  struct stat st {};
-  return ::stat(path.c_str(), &st) == 0;
-}
+using aobox::test::CliRun;
+using aobox::test::slurp;
+bool exists(const std::string& path) { return aobox::test::file_exists(path); }
 
 class Cli : public ::testing::Test {
  protected:
   std::string dir = aobox::test::temp_dir("cli");
 
-  CliRun run(const std::string& args) {
-    std::string err_file = dir + "/stderr.txt";
-    std::string cmd = std::string(AOBOX_BIN) + " " + args + " > /dev/null 2> " + err_file + " < /dev/null";
-    int status = std::system(cmd.c_str());
-    CliRun r;
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.err = slurp(err_file);
-    return r;
-  }
+  CliRun run(const std::string& args) { return aobox::test::run_aobox(AOBOX_BIN, dir, args); }
   std::string file(const std::string& name, const std::string& text) {
     std::string p = dir + "/" + name;
     aobox::test::write_text(p, text);

@@ -17,6 +17,7 @@
 #include "output/colour_ramp.h"
 #include "output/mesh_writer.h"
 #include "output/preview.h"
+#include "cli_support.h"
 #include "scenes.h"
 
 #define STB_IMAGE_IMPLEMENTATION
@@ -29,22 +30,9 @@
 
 namespace {
 
-struct CliRun {
-  int exit_code = -1;
-  std::string out, err;
-};
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-bool exists(const std::string& path) {
-  struct stat st {};
-  return ::stat(path.c_str(), &st) == 0;
-}
+using aobox::test::CliRun;
+using aobox::test::slurp;
+bool exists(const std::string& path) { return aobox::test::file_exists(path); }
 
 struct Image {
   int width = 0, height = 0;
@@ -74,16 +62,7 @@ class CompareRender : public ::testing::Test {
   std::string dir = aobox::test::temp_dir("compare");
   aobox::Mesh sphere = aobox::test::sphere(1.0, 3);
 
-  CliRun run(const std::string& args) {
-    std::string out_file = dir + "/stdout.txt", err_file = dir + "/stderr.txt";
-    std::string cmd = std::string(AOBOX_BIN) + " " + args + " > " + out_file + " 2> " + err_file + " < /dev/null";
-    int status = std::system(cmd.c_str());
-    CliRun r;
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = slurp(out_file);
-    r.err = slurp(err_file);
-    return r;
-  }
+  CliRun run(const std::string& args) { return aobox::test::run_aobox(AOBOX_BIN, dir, args); }
   nlohmann::json run_json(const std::string& args) {
     CliRun r = run(args + " --format json");
     EXPECT_EQ(r.exit_code, 0) << r.err;

@@ -17,6 +17,7 @@
 #include "mesh/mesh_check.h"
 #include "mesh/mesh_io.h"
 #include "reference/monte_carlo.h"
+#include "cli_support.h"
 #include "scenes.h"
 #include "subdivision/subdivision.h"
 #include "tracing/scene.h"
@@ -545,32 +546,10 @@ TEST(Subdivision, BakeUnderSubdividedCubeConvergesToTheLimitBounds) {
 
 namespace {
 
-struct CliRun {
-  int exit_code = -1;
-  std::string err;
-};
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-bool exists(const std::string& path) {
-  struct stat st {};
-  return ::stat(path.c_str(), &st) == 0;
-}
-
-CliRun run(const std::string& dir, const std::string& args) {
-  std::string err_file = dir + "/stderr.txt";
-  std::string cmd = std::string(AOBOX_BIN) + " " + args + " > /dev/null 2> " + err_file + " < /dev/null";
-  int status = std::system(cmd.c_str());
-  CliRun r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.err = slurp(err_file);
-  return r;
-}
+using aobox::test::CliRun;
+using aobox::test::slurp;
+bool exists(const std::string& path) { return aobox::test::file_exists(path); }
+CliRun run(const std::string& dir, const std::string& args) { return aobox::test::run_aobox(AOBOX_BIN, dir, args); }
 
 using PolyMesh = OpenMesh::PolyMesh_ArrayKernelT<>;
 

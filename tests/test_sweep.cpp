@@ -21,6 +21,7 @@
 #include "metrics/error_metrics.h"
 #include "points/sample_points.h"
 #include "reference/monte_carlo.h"
+#include "cli_support.h"
 #include "scenes.h"
 #include "sweep/equal_error.h"
 #include "sweep/reference_cache.h"
@@ -33,17 +34,8 @@ namespace {
 using aobox::CostRmsePoint;
 using aobox::EqualErrorKind;
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-bool exists(const std::string& path) {
-  struct stat st {};
-  return ::stat(path.c_str(), &st) == 0;
-}
+using aobox::test::slurp;
+bool exists(const std::string& path) { return aobox::test::file_exists(path); }
 
 const std::string kBunny = std::string(AOBOX_MESHES) + "/bunny.obj";
 
@@ -345,10 +337,7 @@ TEST(Sweep, RefusesEmptyAndOutOfRangeOptions) {
 
 // --- the real binary -----------------------------------------------------------
 
-struct CliRun {
-  int exit_code = -1;
-  std::string out, err;
-};
+using aobox::test::CliRun;
 
 // Minimal XML well-formedness: every tag closed in order, one root element,
 // attribute values quoted, no stray '<' or '&' in text.
@@ -438,16 +427,7 @@ class SweepCli : public ::testing::Test {
   std::string dir = aobox::test::temp_dir("sweep");
   std::string cache = dir + "/cache";
 
-  CliRun run(const std::string& args) {
-    std::string out_file = dir + "/stdout.txt", err_file = dir + "/stderr.txt";
-    std::string cmd = std::string(AOBOX_BIN) + " " + args + " > " + out_file + " 2> " + err_file + " < /dev/null";
-    int status = std::system(cmd.c_str());
-    CliRun r;
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = slurp(out_file);
-    r.err = slurp(err_file);
-    return r;
-  }
+  CliRun run(const std::string& args) { return aobox::test::run_aobox(AOBOX_BIN, dir, args); }
   // A quick sweep of `mesh` into dir/PREFIX.*, with the JSON it printed.
   nlohmann::json sweep(const std::string& mesh, const std::string& prefix, int ref_rays = 256) {
     CliRun r = run("sweep " + mesh + " -o " + dir + "/" + prefix + " --quick --ref-rays " + std::to_string(ref_rays) +
