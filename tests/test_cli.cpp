@@ -223,3 +223,27 @@ TEST_F(Cli, InfoPrintsCounts) {
                           "\"duplicate_vertices\": 668", "\"components\": 272"})
     EXPECT_NE(j.find(key), std::string::npos) << key << "\n" << j;
 }
+
+TEST_F(Cli, CacheViewColoursEveryVertexBySource) {
+  std::string out = dir + "/a.ply", view = dir + "/view.ply";
+  CliRun r = run(std::string("bake ") + AOBOX_MESHES + "/armadillo.ply -o " + out + " --method cache -q --cache-view " + view);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  ReadBack baked = read_back_ply(out), shown = read_back_ply(view);
+  ASSERT_EQ(shown.ao.size(), baked.ao.size());
+  size_t own = 0, shared = 0;
+  for (auto v : shown.mesh.vertices()) {
+    auto c = shown.mesh.color(v);
+    bool known = (c[0] == 200 && c[1] == 200 && c[2] == 200) || (c[0] == 60 && c[1] == 110 && c[2] == 230) ||
+                 (c[0] == 230 && c[1] == 40 && c[2] == 40) || (c[0] == 240 && c[1] == 210 && c[2] == 40);
+    ASSERT_TRUE(known) << int(c[0]) << " " << int(c[1]) << " " << int(c[2]);
+    own += c[0] == 200;
+    shared += c[0] == 60;
+    EXPECT_EQ(shown.ao[size_t(v.idx())], baked.ao[size_t(v.idx())]);
+  }
+  EXPECT_GT(own, 0u);
+  // The view is of the cache: with the Monte Carlo baker it is a usage error.
+  CliRun mc = run(std::string("bake ") + AOBOX_MESHES + "/bunny.obj -o " + dir + "/b.ply -q --cache-view " + dir + "/v2.ply");
+  EXPECT_EQ(mc.exit_code, 1) << mc.err;
+  expect_no_output(dir + "/b.ply");
+  expect_no_output(dir + "/v2.ply");
+}

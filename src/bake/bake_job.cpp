@@ -1,5 +1,6 @@
 #include "bake/bake_job.h"
 
+#include <array>
 #include <cerrno>
 #include <cstdlib>
 
@@ -66,6 +67,14 @@ BakeSummary run_bake(const BakeJob& job) {
     ensure_not_same_file(job.input, job.report_path);
     ensure_writable_target(job.report_path);
   }
+  if (!job.cache_view_path.empty()) {
+    if (job.method != BakeMethod::cache)
+      throw Error(ErrorCode::usage, "--cache-view shows the cache's work: it needs --method cache");
+    if (file_suffix(job.cache_view_path) != "ply" && file_suffix(job.cache_view_path) != "obj")
+      throw file_error(ErrorCode::usage, job.cache_view_path, "unknown output format (aobox writes .ply and .obj meshes)");
+    ensure_not_same_file(job.input, job.cache_view_path);
+    ensure_writable_target(job.cache_view_path);
+  }
 
   ThreadLimit limit(job.threads);
   BakeSummary summary;
@@ -92,12 +101,13 @@ BakeSummary run_bake(const BakeJob& job) {
   summary.max_distance = job.distance.resolve(summary.check.bounds.diagonal());
   mc.max_distance = float(summary.max_distance);
   std::vector<float> accessibility;
+  CacheInspection inspection;
   if (job.method == BakeMethod::cache) {
     CacheOptions cache = job.cache;
     cache.seed = mc.seed;
     cache.max_distance = mc.max_distance;
     CacheStats stats;
-    accessibility = bake_cache(*scene, points, cache, job.progress, &stats);
+    accessibility = bake_cache(*scene, points, cache, job.progress, &stats, &inspection);
     summary.rays_traced = stats.rays_total();
     summary.method_stats = stats.as_map();
   } else {
@@ -121,6 +131,18 @@ BakeSummary run_bake(const BakeJob& job) {
                                : " rays=" + std::to_string(mc.rays)) +
                           " seed=" + std::to_string(mc.seed);
   write_baked_mesh(job.output, mesh, normals, accessibility, write_options);
+  if (!job.cache_view_path.empty()) {
+    // Where each value came from, as lightmapper's debug view shows where it
+    // interpolated: grey = own near field, blue = near field shared from
+    // neighbours, red = Monte Carlo fallback, yellow = no normal (sphere).
+    static const std::array<unsigned char, 3> kSourceColour[4] = {
+        {{200, 200, 200}}, {{60, 110, 230}}, {{230, 40, 40}}, {{240, 210, 40}}};
+    MeshWriteOptions view = write_options;
+    view.comment += " cache-view: grey own near field, blue shared, red fallback, yellow no normal";
+    view.vertex_colours.resize(mesh.vertex_count());
+    for (size_t v = 0; v < mesh.vertex_count(); ++v) view.vertex_colours[v] = kSourceColour[inspection.point_source[v] & 3];
+    write_baked_mesh(job.cache_view_path, mesh, normals, accessibility, view);
+  }
   summary.seconds.write = clock.seconds();
   return summary;
 }

@@ -34,6 +34,7 @@ struct BakeJob {
   std::string input;
   std::string output;             // .ply or .obj
   std::string report_path;        // optional JSON report
+  std::string cache_view_path;    // --method cache: optional .ply/.obj coloured by where each value came from
   BakeMethod method = BakeMethod::monte_carlo;
   MonteCarloOptions monte_carlo;  // rays, seed (max_distance is set from `distance`)
   CacheOptions cache;             // --method cache: preset and overrides (seed, max_distance set from the job)

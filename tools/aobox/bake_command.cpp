@@ -83,6 +83,9 @@ void add_bake_command(CLI::App& app, const CommonFlags& common, Runners& runners
                   "unbounded when omitted");
   cmd->add_flag("--ascii", args->job.ascii, "Write ascii PLY instead of binary");
   cmd->add_option("--report", args->job.report_path, "Write a JSON report (options, counts, rays, time per phase)");
+  cmd->add_option("--cache-view", args->job.cache_view_path,
+                  "Cache: also write a mesh (.ply/.obj) coloured by where each value came from (grey own near "
+                  "field, blue shared, red Monte Carlo fallback, yellow no normal)");
   cmd->add_option("--subdivide", args->subdivide, "Subdivide N levels before baking (OpenSubdiv; 0 = off)")
       ->check(CLI::Range(0, kMaxSubdivisionLevels))
       ->capture_default_str();
