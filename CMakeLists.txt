@@ -12,9 +12,21 @@ option(AOBOX_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(AOBOX_BUILD_BENCHMARKS "Build the Google Benchmark harness" ON)
 option(AOBOX_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
+option(AOBOX_FUZZ "Build the libFuzzer target fuzz/fuzz_load_bake and its CTest run (needs clang)" OFF)
+
 if(AOBOX_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+endif()
+if(AOBOX_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "AOBOX_FUZZ needs clang's libFuzzer: configure with -DCMAKE_CXX_COMPILER=clang++ "
+                        "(tools/test-sanitize.sh does)")
+  endif()
+  # Coverage instrumentation everywhere, so libFuzzer is guided by aobox's
+  # own code; only fuzz/fuzz_load_bake links libFuzzer's main.
+  add_compile_options(-fsanitize=fuzzer-no-link)
+  add_link_options(-fsanitize=fuzzer-no-link)
 endif()
 
 # --- Dependencies: Debian 12 packages only (tools/install-deps.sh) -------------
@@ -56,6 +68,10 @@ target_link_libraries(aobox PRIVATE aobox_core CLI11::CLI11 fmt::fmt nlohmann_js
 if(AOBOX_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+if(AOBOX_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 if(AOBOX_BUILD_BENCHMARKS)

@@ -161,11 +161,12 @@ TEST_F(BadInput, TruncatedFiles) {
   ASSERT_EQ(run(std::string("bake ") + AOBOX_MESHES + "/bunny.obj -o " + whole + " --rays 1 -q").exit_code, 0);
   std::string ply = slurp(whole);
   ASSERT_GT(ply.size(), 10000u);
-  expect_invalid("half.ply", ply.substr(0, ply.size() / 2), "cannot be parsed");
+  expect_invalid("half.ply", ply.substr(0, ply.size() / 2), "PLY element 'vertex' ends at entry");
   // Cut in the header, in the vertices, in a face line.
   expect_invalid("header_cut.ply", ply.substr(0, ply.find("end_header") - 3), "truncated or corrupt");
   expect_invalid("no_end_header.ply", kPlyAsciiHeader.substr(0, kPlyAsciiHeader.size() - 11), "no end_header");
-  expect_invalid("vertices_cut.ply", kPlyAsciiHeader + "0 0 0\n1 0", "line 11: vertex has fewer than 3 coordinates");
+  expect_invalid("vertices_cut.ply", kPlyAsciiHeader + "0 0 0\n1 0",
+                 "PLY element 'vertex' ends at entry 1 of 3 (truncated)");
   expect_invalid("cut.obj", kTriangleObj + "f 1 2 3\nf 1 2", "line 5: face has 2 vertices");
   expect_invalid("cut.off", "OFF\n3 1 0\n0 0 0\n1 0", "vertex has fewer than 3 coordinates");
   expect_invalid("cut_faces.off", "OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", "ends after 1 of 2 faces (truncated)");
@@ -226,18 +227,47 @@ TEST_F(BadInput, AbsurdCountsInHeaders) {
   expect_invalid("vertices_1e12.ply", ascii_ply("1000000000000", "1"), "claims 1000000000000 entries");
   expect_invalid("faces_1e12.ply", ascii_ply("3", "1000000000000"), "claims 1000000000000 entries");
   expect_invalid("count_word.ply", ascii_ply("many", "1"), "not a number");
+  // This one crashed OpenMesh's header parser (found by fuzz/fuzz_load_bake).
+  expect_invalid("property_first.ply", "ply\nformat ascii 1.0\nproperty float x\nelement face 1\nend_header\n3 0 1 2\n",
+                 "a property before any element");
+  // An unknown keyword or type made it loop forever (found by fuzz/fuzz_load_bake).
+  expect_invalid("bad_keyword.ply", "ply\nformat ascii 1.0\nelement vertex 3\npro`erty float x\nend_header\n",
+                 "'pro`erty' is not a PLY header keyword");
+  expect_invalid("bad_type.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty real x\nend_header\n",
+                 "property type 'real' is not a PLY type");
   expect_invalid("vertices_4e9.ply", binary_ply(kThreeVertices, face_record({0, 1, 2}), "4000000000"),
                  "claims 4000000000 entries");
   expect_invalid("vertices_300.ply", ascii_ply("300", "1"), "claims 300 entries");
-  expect_invalid("vertices_1e12.off", "OFF\n1000000000000 1 0\n" + body, "more vertices and faces than");
-  expect_invalid("faces_1e12.off", "OFF\n3 1000000000000 0\n" + body, "more vertices and faces than");
+  expect_invalid("vertices_1e12.off", "OFF\n1000000000000 1 0\n" + body, "of 1000000000000 vertices (truncated)");
+  expect_invalid("faces_1e12.off", "OFF\n3 1000000000000 0\n" + body, "of 1000000000000 faces (truncated)");
   expect_invalid("triangles_4e9.stl", binary_stl(4000000000u, 1), "claims 4000000000 triangles");
+}
+
+TEST_F(BadInput, AbsurdFaceLengths) {
+  // A face claiming -1 (read as 4294967295) or 1e8 vertices: OpenMesh's
+  // readers grew a vector to gigabytes (found by fuzz/fuzz_load_bake).
+  const std::string vertices = "0 0 0\n1 0 0\n0 1 0\n";
+  expect_invalid("minus_one.off", "OFF\n3 1 0\n" + vertices + "-1 0 1 2\n", "face claims '-1' vertices");
+  expect_invalid("huge.off", "OFF\n3 1 0\n" + vertices + "100000000 0 1 2\n", "face claims '100000000' vertices");
+  std::string int_lists = kPlyAsciiHeader;
+  int_lists.replace(int_lists.find("list uchar int"), 14, "list int int");
+  expect_invalid("minus_one.ply", int_lists + vertices + "-1 0 1 2\n", "has a list of -1 entries");
+  std::string binary = binary_ply(kThreeVertices, ints({-1, 0, 1, 2}));
+  binary.replace(binary.find("list uchar int"), 14, "list int int");
+  expect_invalid("minus_one_bin.ply", binary, "has a list of -1 entries");
+  binary = binary_ply(kThreeVertices, ints({100000000, 0, 1, 2}));
+  binary.replace(binary.find("list uchar int"), 14, "list int int");
+  expect_invalid("huge_bin.ply", binary, "has a list of 100000000 entries");
 }
 
 TEST_F(BadInput, IndicesOutOfRange) {
   expect_invalid("range_bin.ply", binary_ply(kThreeVertices, face_record({0, 1, 3})), "out of range");
   expect_invalid("negative_bin.ply", binary_ply(kThreeVertices, face_record({0, 1, -1})), "out of range");
-  expect_invalid("zero.obj", kTriangleObj + "f 0 1 2\n", "out of range");
+  expect_invalid("zero.obj", kTriangleObj + "f 0 1 2\n", "face corner '0' has no vertex index");
+  // A corner without a vertex index aborted aobox inside OpenMesh (an
+  // assertion; found by fuzz/fuzz_load_bake).
+  expect_invalid("no_index.obj", kTriangleObj + "f /1 2 3\n", "face corner '/1' has no vertex index");
+  expect_invalid("word_index.obj", kTriangleObj + "f 1 2 x\n", "face corner 'x' has no vertex index");
   expect_invalid("relative.obj", kTriangleObj + "f -5 -6 -7\n", "out of range");
   expect_invalid("negative.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 -1\n", "out of range");
   expect_invalid("range.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n", "out of range");

@@ -13,6 +13,12 @@ packages=(
   libgtest-dev libbenchmark-dev     # tests and benchmarks
 )
 
+# --fuzz: also clang and its runtimes (libFuzzer, ASan/UBSan), which only
+# tools/test-sanitize.sh needs (the fuzz target, AOBOX_FUZZ).
+if [ "${1:-}" = "--fuzz" ]; then
+  packages+=(clang libclang-rt-14-dev)
+fi
+
 missing=()
 for p in "${packages[@]}"; do
   if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then

@@ -220,22 +220,24 @@ class MeshImporter final : public OM::IO::BaseImporter {
 // the reason can go into aobox's one-line error instead of a stray log line.
 class OpenMeshLogCapture {
  public:
-  // Some OpenMesh readers also write to std::cerr directly ("Unsupported
-  // entry type" for a bad PLY property type): that goes into the capture too,
-  // so an error stays one line. Reading happens before any thread starts.
-  OpenMeshLogCapture() : saved_cerr_(std::cerr.rdbuf(stray_.rdbuf())) {
-    ::omerr().disconnect(std::cerr);
+  // OpenMesh reports through omerr(), a multiplexer that writes to
+  // std::cerr, and some readers write to std::cerr directly ("Unsupported
+  // entry type" for a bad PLY property type). Both land in the capture
+  // because std::cerr points at it while a file is read (before any thread
+  // starts), so an error stays one line. Not by connecting a stream of our
+  // own to omerr(): OpenMesh's disconnect() never frees what connect()
+  // allocated (16 bytes a read, found by LeakSanitizer).
+  OpenMeshLogCapture() : saved_cerr_(std::cerr.rdbuf(captured_.rdbuf())) {
     ::omout().disable();
     ::omlog().disable();
-    ::omerr().connect(captured_);
   }
   ~OpenMeshLogCapture() {
-    ::omerr().disconnect(captured_);
+    ::omerr().flush();  // nothing buffered may reach the real stderr later
     std::cerr.rdbuf(saved_cerr_);
   }
   std::string first_line() {
     ::omerr().flush();
-    std::string text = captured_.str() + "\n" + stray_.str(), line;
+    std::string text = captured_.str(), line;
     std::istringstream in(text);
     while (std::getline(in, line)) {
       line.erase(0, line.find_first_not_of(" \t\r"));
@@ -246,7 +248,7 @@ class OpenMeshLogCapture {
   }
 
  private:
-  std::ostringstream captured_, stray_;
+  std::ostringstream captured_;
   std::streambuf* saved_cerr_;
 };
 
@@ -276,37 +278,171 @@ std::string find_bad_obj_vertex_line(const std::string& path) {
   return {};
 }
 
-// OpenMesh's PLY header parser loops forever, growing memory, on two kinds
-// of header: an element count that does not fit in 32 bits or is not a
-// number (it fails the stream: "element vertex 1000000000000" used 4.8 GB in
-// a minute), and a header cut off before end_header (it printed "Unsupported
-// entry type" millions of times). So aobox reads the header first and rejects
-// both, and a count above the file size (every element takes a byte or more).
-void check_ply_header(const std::string& path, uint64_t file_bytes) {
+// Bytes of a PLY scalar type; 0 for a name PLY does not define.
+int ply_type_bytes(const std::string& t) {
+  if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
+  if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
+  if (t == "int" || t == "uint" || t == "int32" || t == "uint32" || t == "float" || t == "float32") return 4;
+  if (t == "double" || t == "float64") return 8;
+  return 0;
+}
+
+// Reads a file in blocks, counting what it consumed.
+class ByteReader {
+ public:
+  explicit ByteReader(std::istream& in) : in_(in), buffer_(size_t(1) << 16) {}
+  // Copies the next n bytes to `out` (or skips them when out is null); false at the end of the file.
+  bool read(char* out, uint64_t n) {
+    while (n > 0) {
+      if (pos_ == size_ && !fill()) return false;
+      size_t k = size_t(std::min<uint64_t>(n, size_ - pos_));
+      if (out) {
+        std::memcpy(out, buffer_.data() + pos_, k);
+        out += k;
+      }
+      pos_ += k;
+      consumed_ += k;
+      n -= k;
+    }
+    return true;
+  }
+  uint64_t consumed() const { return consumed_; }
+
+ private:
+  bool fill() {
+    in_.read(buffer_.data(), std::streamsize(buffer_.size()));
+    size_ = size_t(in_.gcount());
+    pos_ = 0;
+    return size_ > 0;
+  }
+  std::istream& in_;
+  std::vector<char> buffer_;
+  size_t pos_ = 0, size_ = 0;
+  uint64_t consumed_ = 0;
+};
+
+// OpenMesh's PLY reader trusts the file's counts and loops, growing memory,
+// wherever one is absurd: an element count that does not fit in 32 bits or
+// is not a number ("element vertex 1000000000000": 4.8 GB in a minute, in
+// the header parser), a header cut off before end_header ("Unsupported entry
+// type" printed millions of times), a face list of -1 or 1e8 entries (4 GB,
+// found by fuzz/fuzz_load_bake), a property before any element (segfault). So aobox walks the file's structure first,
+// ascii or binary, and names the first element entry that does not fit in
+// the file.
+void check_ply(const std::string& path, uint64_t file_bytes) {
+  struct Property {
+    bool list = false;
+    int count_bytes = 0, item_bytes = 0;  // item_bytes: the scalar's size for a non-list
+    bool count_signed = false;
+  };
+  struct Element {
+    std::string name;
+    uint64_t count = 0;
+    std::vector<Property> properties;
+  };
+  auto fail = [&](const std::string& problem) { throw file_error(ErrorCode::invalid_input, path, problem); };
   std::ifstream in(path, std::ios::binary);
-  std::string line;
+  std::string line, format;
   if (!std::getline(in, line) || line.compare(0, 3, "ply") != 0) return;  // not PLY: OpenMesh reports it
+  std::vector<Element> elements;
+  bool ended = false;
   // A header is a few hundred bytes: end_header must come within 1 MiB.
   constexpr size_t kMaxHeaderBytes = size_t(1) << 20;
+  size_t line_number = 1;
   for (size_t read = line.size() + 1; read < kMaxHeaderBytes && std::getline(in, line); read += line.size() + 1) {
+    ++line_number;
     std::istringstream fields(line);
-    std::string keyword, name, count;
-    fields >> keyword;
-    if (keyword == "end_header") return;
-    if (keyword != "element") continue;
-    fields >> name >> count;
-    while (!count.empty() && (count.back() == '\r' || count.back() == ' ')) count.pop_back();
+    std::string keyword, a, b, c;
+    fields >> keyword >> a >> b >> c;
+    if (keyword == "end_header") {
+      ended = true;
+      break;
+    }
+    // OpenMesh's header parser loops forever on a keyword or a type it does
+    // not know, and dereferences the last element for a property line, a
+    // segfault before any element (both found by fuzz/fuzz_load_bake). PLY
+    // has no other keywords or types, so anything else is corrupt.
+    auto header_error = [&](const std::string& problem) {
+      fail("PLY header line " + std::to_string(line_number) + ": " + problem + " (corrupt)");
+    };
+    if (keyword.empty() || keyword == "comment" || keyword == "obj_info") continue;
+    if (keyword == "format") {
+      format = a;
+      if (format != "ascii" && format != "binary_little_endian" && format != "binary_big_endian")
+        header_error("format '" + format + "' is not ascii, binary_little_endian or binary_big_endian");
+      continue;
+    }
+    if (keyword == "property") {
+      if (elements.empty()) header_error("a property before any element");
+      Property p;
+      p.list = a == "list";
+      const std::string& type = p.list ? c : a;
+      p.count_signed = b == "char" || b == "int8" || b == "short" || b == "int16" || b == "int" || b == "int32";
+      p.count_bytes = p.list ? ply_type_bytes(b) : 0;
+      p.item_bytes = ply_type_bytes(type);
+      if (p.item_bytes == 0) header_error("property type '" + type + "' is not a PLY type");
+      if (p.list && (p.count_bytes == 0 || b.compare(0, 5, "float") == 0 || b == "double"))
+        header_error("list count type '" + b + "' is not a PLY integer type");
+      elements.back().properties.push_back(p);
+      continue;
+    }
+    if (keyword != "element") header_error("'" + keyword + "' is not a PLY header keyword");
+    std::string count = b;
     bool digits = !count.empty() && count.size() <= 19 &&
-                  std::all_of(count.begin(), count.end(), [](unsigned char c) { return std::isdigit(c); });
-    if (!digits)
-      throw file_error(ErrorCode::invalid_input, path,
-                       "PLY header: element '" + name + "' has count '" + count + "', not a number");
+                  std::all_of(count.begin(), count.end(), [](unsigned char ch) { return std::isdigit(ch); });
+    if (!digits) fail("PLY header: element '" + a + "' has count '" + count + "', not a number");
     if (std::stoull(count) > file_bytes)
-      throw file_error(ErrorCode::invalid_input, path,
-                       "PLY header: element '" + name + "' claims " + count + " entries, more than the file's " +
-                           std::to_string(file_bytes) + " bytes can hold (truncated or corrupt)");
+      fail("PLY header: element '" + a + "' claims " + count + " entries, more than the file's " +
+           std::to_string(file_bytes) + " bytes can hold (truncated or corrupt)");
+    elements.push_back({a, std::stoull(count), {}});
   }
-  throw file_error(ErrorCode::invalid_input, path, "PLY header has no end_header (truncated or corrupt)");
+  if (!ended) fail("PLY header has no end_header (truncated or corrupt)");
+  auto truncated = [&](const Element& e, uint64_t entry) {
+    fail("PLY element '" + e.name + "' ends at entry " + std::to_string(entry) + " of " + std::to_string(e.count) +
+         " (truncated)");
+  };
+  auto bad_list = [&](const Element& e, uint64_t entry, const std::string& length) {
+    fail("PLY element '" + e.name + "' entry " + std::to_string(entry) + " has a list of " + length +
+         " entries, more than the rest of the file holds (corrupt)");
+  };
+  if (format == "ascii") {
+    std::string token;
+    for (const Element& e : elements)
+      for (uint64_t i = 0; i < e.count; ++i)
+        for (const Property& p : e.properties) {
+          if (!(in >> token)) truncated(e, i);
+          if (!p.list) continue;
+          char* end = nullptr;
+          long long n = std::strtoll(token.c_str(), &end, 10);
+          if (end != token.c_str() + token.size() || n < 0 || uint64_t(n) > file_bytes) bad_list(e, i, token);
+          for (long long k = 0; k < n; ++k)
+            if (!(in >> token)) truncated(e, i);
+        }
+    return;
+  }
+  if (format.empty()) fail("PLY header has no format line (corrupt)");
+  const bool swap = format == "binary_big_endian";  // x86: little-endian host
+  ByteReader data(in);
+  const uint64_t body_bytes = file_bytes - uint64_t(in.tellg());
+  for (const Element& e : elements)
+    for (uint64_t i = 0; i < e.count; ++i)
+      for (const Property& p : e.properties) {
+        if (!p.list) {
+          if (!data.read(nullptr, uint64_t(p.item_bytes))) truncated(e, i);
+          continue;
+        }
+        unsigned char raw[4] = {};
+        if (!data.read(reinterpret_cast<char*>(raw), uint64_t(p.count_bytes))) truncated(e, i);
+        if (swap) std::reverse(raw, raw + p.count_bytes);
+        uint32_t bits = 0;
+        std::memcpy(&bits, raw, 4);  // little-endian now; the unused high bytes are zero
+        int64_t n = int64_t(bits);
+        if (p.count_signed && (raw[p.count_bytes - 1] & 0x80))  // sign-extend
+          n = int64_t(bits) - (int64_t(1) << (8 * p.count_bytes));
+        if (n < 0 || uint64_t(n) * uint64_t(p.item_bytes) > body_bytes - data.consumed())
+          bad_list(e, i, std::to_string(n));
+        if (!data.read(nullptr, uint64_t(n) * uint64_t(p.item_bytes))) truncated(e, i);
+      }
 }
 
 // True when strtod reads all of `token` and the value is finite.
@@ -317,9 +453,12 @@ bool is_finite_number(const std::string& token) {
 }
 
 // OpenMesh's OBJ reader drops a face line with fewer than 3 vertices without
-// a word ("f 1 2" vanished and the bake went on), so one pass over the face
-// lines finds such a line before it reads the file.
-std::string find_short_obj_face_line(const std::string& path) {
+// a word ("f 1 2" vanished and the bake went on), and aborts the process on
+// a corner without a vertex index ("f /1 2 3": an assertion in OBJReader.cc,
+// found by fuzz/fuzz_load_bake). So one pass over the face lines checks
+// every corner (v, v/vt, v//vn or v/vt/vn, v a non-zero integer) and the
+// count before OpenMesh reads the file.
+std::string find_bad_obj_face_line(const std::string& path) {
   std::ifstream in(path);
   std::string line;
   for (size_t number = 1; std::getline(in, line); ++number) {
@@ -327,7 +466,14 @@ std::string find_short_obj_face_line(const std::string& path) {
     std::istringstream fields(line.substr(1));
     std::string token;
     int corners = 0;
-    while (fields >> token && token[0] != '#') ++corners;
+    while (fields >> token && token[0] != '#') {
+      std::string index = token.substr(0, token.find('/'));
+      char* end = nullptr;
+      long value = std::strtol(index.c_str(), &end, 10);
+      if (index.empty() || end != index.c_str() + index.size() || value == 0)
+        return "line " + std::to_string(number) + ": face corner '" + token + "' has no vertex index";
+      ++corners;
+    }
     if (corners < 3)
       return "line " + std::to_string(number) + ": face has " + std::to_string(corners) +
              " vertices (at least 3 needed)";
@@ -360,7 +506,9 @@ bool read_off_counts(std::istream& in, uint64_t& vertices, uint64_t& faces, size
 // whose complaint is then about a face ("vertex index 1121975184 out of
 // range", "face 0 has 0 vertices"). Finds the vertex line at fault, or where
 // the file ends, to name it instead. Assumes one vertex and one face a line,
-// as every OFF and ascii PLY writer does.
+// as every OFF and ascii PLY writer does. OFF is scanned before every read:
+// at the end of a file with fewer faces than its header claims, OpenMesh's
+// reader repeats the last face it read, and it trusts a face's vertex count.
 std::string find_bad_ascii_vertex_line(const std::string& path, const std::string& suffix) {
   std::ifstream in(path, std::ios::binary);
   std::string line;
@@ -406,9 +554,23 @@ std::string find_bad_ascii_vertex_line(const std::string& path, const std::strin
     }
     if (count < 3) return "line " + std::to_string(number) + ": vertex has fewer than 3 coordinates";
   }
-  for (uint64_t f = 0; f < faces; ++f)
+  for (uint64_t f = 0; f < faces; ++f) {
     if (!next_line(suffix == "off"))
       return "ends after " + std::to_string(f) + " of " + std::to_string(faces) + " faces (truncated)";
+    if (suffix != "off") continue;
+    // A face's vertex count OpenMesh would trust: -1 became 4294967295 and a
+    // 4 GB vector (found by fuzz/fuzz_load_bake).
+    std::istringstream fields(line);
+    std::string count, token;
+    fields >> count;
+    uint64_t rest = 0;
+    while (fields >> token && token[0] != '#') ++rest;
+    char* end = nullptr;
+    long long n = std::strtoll(count.c_str(), &end, 10);
+    if (end != count.c_str() + count.size() || n < 0 || uint64_t(n) > rest)
+      return "line " + std::to_string(number) + ": face claims '" + count + "' vertices, the line has " +
+             std::to_string(rest) + " indices";
+  }
   return {};
 }
 
@@ -524,11 +686,15 @@ Mesh read_mesh_impl(const std::string& path, const std::string* vertex_property,
                      "unknown mesh format '" + (suffix.empty() ? std::string("(no suffix)") : "." + suffix) +
                          "' (aobox reads .obj, .ply, .off, .stl)");
 
-  if (suffix == "ply") check_ply_header(path, uint64_t(st.st_size));
+  if (suffix == "ply") check_ply(path, uint64_t(st.st_size));
   if (suffix == "stl") check_stl(path, uint64_t(st.st_size));
+  if (suffix == "off") {  // before OpenMesh, which trusts the file's counts (see above)
+    std::string bad = find_bad_ascii_vertex_line(path, suffix);
+    if (!bad.empty()) throw file_error(ErrorCode::invalid_input, path, bad);
+  }
   if (suffix == "obj") {
-    std::string short_face = find_short_obj_face_line(path);
-    if (!short_face.empty()) throw file_error(ErrorCode::invalid_input, path, short_face);
+    std::string bad_face = find_bad_obj_face_line(path);
+    if (!bad_face.empty()) throw file_error(ErrorCode::invalid_input, path, bad_face);
   }
 
   Mesh mesh;
@@ -562,10 +728,8 @@ Mesh read_mesh_impl(const std::string& path, const std::string* vertex_property,
     }
     reason = log.first_line();
   }
-  // OFF is scanned every time: at the end of a file with fewer faces than
-  // its header claims, OpenMesh's reader repeats the last face it read.
   bool failed = !importer.first_problem.empty() || !ok || mesh.vertex_count() == 0 || mesh.face_count() == 0;
-  if ((failed && (suffix == "obj" || suffix == "ply")) || suffix == "off") {
+  if (failed && (suffix == "obj" || suffix == "ply")) {
     std::string bad = suffix == "obj" ? find_bad_obj_vertex_line(path) : find_bad_ascii_vertex_line(path, suffix);
     if (!bad.empty()) throw file_error(ErrorCode::invalid_input, path, bad);
   }

@@ -1,0 +1,18 @@
+# libFuzzer over load -> check -> normals -> scene -> bake (AOBOX_FUZZ=ON, clang).
+add_executable(fuzz_load_bake fuzz_load_bake.cpp)
+target_compile_options(fuzz_load_bake PRIVATE -fsanitize=fuzzer)
+target_link_options(fuzz_load_bake PRIVATE -fsanitize=fuzzer)
+target_link_libraries(fuzz_load_bake PRIVATE aobox_core)
+
+if(AOBOX_BUILD_TESTS)
+  # A fixed number of inputs from the seed corpus (docs/stability.md): new
+  # inputs go to a scratch corpus in the build tree, never into fuzz/corpus;
+  # a crash or leak leaves its input as crash-* / leak-* beside it.
+  set(work ${CMAKE_CURRENT_BINARY_DIR}/corpus-work)
+  file(MAKE_DIRECTORY ${work})
+  add_test(NAME fuzz_load_bake
+           COMMAND fuzz_load_bake -runs=2000 -seed=1 -max_len=4096 -timeout=30 -rss_limit_mb=4096
+                   -artifact_prefix=${CMAKE_CURRENT_BINARY_DIR}/ ${work} ${CMAKE_CURRENT_SOURCE_DIR}/corpus
+           WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(fuzz_load_bake PROPERTIES TIMEOUT 1800)
+endif()
