@@ -15,6 +15,7 @@ namespace aobox {
 namespace {
 
 constexpr size_t kPacket = 16;
+constexpr size_t kStream = 256;
 
 void embree_error(void* user, RTCError code, const char* message) {
   auto* last = static_cast<std::string*>(user);
@@ -183,10 +184,13 @@ void TracedScene::occluded(const Ray* rays, size_t count, uint8_t* occluded) con
       break;
     }
     case TraceMode::stream: {
+      // Whole batches of up to kStream rays per call: Embree's stream API
+      // regroups them itself, and bigger streams measured 17% faster than
+      // 16-ray calls (docs/performance.md). The buffer lives on the stack.
       init_context(context, false);
-      RTCRay batch[kPacket];
-      for (size_t begin = 0; begin < count; begin += kPacket) {
-        size_t n = std::min(kPacket, count - begin);
+      RTCRay batch[kStream];
+      for (size_t begin = 0; begin < count; begin += kStream) {
+        size_t n = std::min(kStream, count - begin);
         for (size_t i = 0; i < n; ++i) to_rtc(rays[begin + i], batch[i]);
         rtcOccluded1M(impl_->scene, &context, batch, unsigned(n), sizeof(RTCRay));
         for (size_t i = 0; i < n; ++i) occluded[begin + i] = batch[i].tfar < 0.0f;
@@ -194,7 +198,9 @@ void TracedScene::occluded(const Ray* rays, size_t count, uint8_t* occluded) con
       break;
     }
     case TraceMode::packet16: {
-      init_context(context, true);
+      // AO rays from one point scatter over a hemisphere: incoherent, which
+      // measured faster than the coherent hint even for these packets.
+      init_context(context, false);
       alignas(64) RTCRay16 packet;
       alignas(64) int valid[kPacket];
       for (size_t begin = 0; begin < count; begin += kPacket) {
