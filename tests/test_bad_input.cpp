@@ -171,6 +171,9 @@ TEST_F(BadInput, TruncatedFiles) {
   expect_invalid("cut.off", "OFF\n3 1 0\n0 0 0\n1 0", "vertex has fewer than 3 coordinates");
   expect_invalid("cut_faces.off", "OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", "ends after 1 of 2 faces (truncated)");
   expect_invalid("cut.stl", binary_stl(12, 6), "binary STL header claims 12 triangles");
+  // OpenMesh's OFF reader grew without bound on these (found by fuzz/fuzz_load_bake).
+  expect_invalid("no_counts.off", "COFFp", "OFF header has no vertex and face counts");
+  expect_invalid("binary.off", "OFF BINARY\n" + std::string(12, '\x7f'), "binary OFF is not supported");
 }
 
 TEST_F(BadInput, RandomBytes) {
@@ -233,6 +236,10 @@ TEST_F(BadInput, AbsurdCountsInHeaders) {
   // An unknown keyword or type made it loop forever (found by fuzz/fuzz_load_bake).
   expect_invalid("bad_keyword.ply", "ply\nformat ascii 1.0\nelement vertex 3\npro`erty float x\nend_header\n",
                  "'pro`erty' is not a PLY header keyword");
+  expect_invalid("bad_version.ply", "ply\nformat ascii \xcd\xcd1.0\nelement vertex 3\nend_header\n",
+                 "format line is not 'format ascii 1.0'");
+  expect_invalid("extra_word.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float z ny\nend_header\n",
+                 "property line has 4 words");
   expect_invalid("bad_type.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty real x\nend_header\n",
                  "property type 'real' is not a PLY type");
   expect_invalid("vertices_4e9.ply", binary_ply(kThreeVertices, face_record({0, 1, 2}), "4000000000"),
@@ -268,6 +275,7 @@ TEST_F(BadInput, IndicesOutOfRange) {
   // assertion; found by fuzz/fuzz_load_bake).
   expect_invalid("no_index.obj", kTriangleObj + "f /1 2 3\n", "face corner '/1' has no vertex index");
   expect_invalid("word_index.obj", kTriangleObj + "f 1 2 x\n", "face corner 'x' has no vertex index");
+  expect_invalid("form_feed.obj", kTriangleObj + "f\f/1 2 3\n", "face corner '/1' has no vertex index");
   expect_invalid("relative.obj", kTriangleObj + "f -5 -6 -7\n", "out of range");
   expect_invalid("negative.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 -1\n", "out of range");
   expect_invalid("range.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n", "out of range");

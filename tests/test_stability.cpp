@@ -10,8 +10,9 @@
 //     reference (4096 rays, another seed).
 // Monte Carlo tolerances are statistical, four standard errors of K
 // independent samples, 4 sqrt(max(A(1-A), 0.01) / K) (the stratified set does
-// better); cache bounds are about twice the error measured when the test was
-// written (docs/stability.md has the numbers, printed as "[stability]" lines).
+// better); cache bounds sit above the error measured when the test was
+// written, so that they catch a regression rather than noise
+// (docs/stability.md has the numbers, printed here as "[stability]" lines).
 // No timing asserts; the scenes are small (the whole file runs in well under a
 // minute in Release on 2 cores).
 #include <gtest/gtest.h>
@@ -529,7 +530,7 @@ TEST(Stability, FlippedFaces) {
   report("flipped faces vs 4096", "cache", cache);
   EXPECT_LT(mc.max, mc_tolerance(0.5) + 0.02);
   EXPECT_LT(cache.mean, 0.03);
-  EXPECT_LT(cache.max, 0.3);
+  EXPECT_LT(cache.max, 0.1);
   // Closed forms: interior vertices of the flipped +x face look into the cube
   // (0); interior checkerboard vertices have cancelling normals (whole sphere, 0.5).
   std::vector<Vec3f> normals = vertex_normals(m);

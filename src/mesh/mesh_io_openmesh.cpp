@@ -278,6 +278,13 @@ std::string find_bad_obj_vertex_line(const std::string& path) {
   return {};
 }
 
+// True when strtod reads all of `token` and the value is finite.
+bool is_finite_number(const std::string& token) {
+  char* end = nullptr;
+  double value = std::strtod(token.c_str(), &end);
+  return !token.empty() && end == token.c_str() + token.size() && std::isfinite(value);
+}
+
 // Bytes of a PLY scalar type; 0 for a name PLY does not define.
 int ply_type_bytes(const std::string& t) {
   if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
@@ -352,8 +359,11 @@ void check_ply(const std::string& path, uint64_t file_bytes) {
   for (size_t read = line.size() + 1; read < kMaxHeaderBytes && std::getline(in, line); read += line.size() + 1) {
     ++line_number;
     std::istringstream fields(line);
-    std::string keyword, a, b, c;
-    fields >> keyword >> a >> b >> c;
+    std::string keyword, a, b, c, d, extra;
+    fields >> keyword >> a >> b >> c >> d >> extra;
+    // Tokens on the line: OpenMesh reads the header as a stream of words, so
+    // a missing or extra word shifts everything after it (and then loops).
+    int words = keyword.empty() ? 0 : a.empty() ? 1 : b.empty() ? 2 : c.empty() ? 3 : d.empty() ? 4 : extra.empty() ? 5 : 6;
     if (keyword == "end_header") {
       ended = true;
       break;
@@ -370,10 +380,12 @@ void check_ply(const std::string& path, uint64_t file_bytes) {
       format = a;
       if (format != "ascii" && format != "binary_little_endian" && format != "binary_big_endian")
         header_error("format '" + format + "' is not ascii, binary_little_endian or binary_big_endian");
+      if (words != 3 || !is_finite_number(b)) header_error("format line is not 'format " + format + " 1.0'");
       continue;
     }
     if (keyword == "property") {
       if (elements.empty()) header_error("a property before any element");
+      if (words != (a == "list" ? 5 : 3)) header_error("property line has " + std::to_string(words) + " words");
       Property p;
       p.list = a == "list";
       const std::string& type = p.list ? c : a;
@@ -387,6 +399,7 @@ void check_ply(const std::string& path, uint64_t file_bytes) {
       continue;
     }
     if (keyword != "element") header_error("'" + keyword + "' is not a PLY header keyword");
+    if (words != 3) header_error("element line has " + std::to_string(words) + " words");
     std::string count = b;
     bool digits = !count.empty() && count.size() <= 19 &&
                   std::all_of(count.begin(), count.end(), [](unsigned char ch) { return std::isdigit(ch); });
@@ -445,12 +458,6 @@ void check_ply(const std::string& path, uint64_t file_bytes) {
       }
 }
 
-// True when strtod reads all of `token` and the value is finite.
-bool is_finite_number(const std::string& token) {
-  char* end = nullptr;
-  double value = std::strtod(token.c_str(), &end);
-  return !token.empty() && end == token.c_str() + token.size() && std::isfinite(value);
-}
 
 // OpenMesh's OBJ reader drops a face line with fewer than 3 vertices without
 // a word ("f 1 2" vanished and the bake went on), and aborts the process on
@@ -462,9 +469,11 @@ std::string find_bad_obj_face_line(const std::string& path) {
   std::ifstream in(path);
   std::string line;
   for (size_t number = 1; std::getline(in, line); ++number) {
-    if (line.size() < 1 || line[0] != 'f' || (line.size() > 1 && line[1] != ' ' && line[1] != '\t')) continue;
-    std::istringstream fields(line.substr(1));
+    // The keyword as OpenMesh reads it: the first word, after any whitespace
+    // (a form feed after 'f' counts, found by fuzz/fuzz_load_bake).
+    std::istringstream fields(line);
     std::string token;
+    if (!(fields >> token) || token != "f") continue;
     int corners = 0;
     while (fields >> token && token[0] != '#') {
       std::string index = token.substr(0, token.find('/'));
@@ -481,25 +490,6 @@ std::string find_bad_obj_face_line(const std::string& path) {
   return {};
 }
 
-// The vertex and face counts of an ascii OFF header (false when there are
-// none to read, e.g. a binary OFF). Leaves `in` after the counts' line.
-bool read_off_counts(std::istream& in, uint64_t& vertices, uint64_t& faces, size_t& line_number) {
-  std::string line;
-  auto next_line = [&]() {
-    while (std::getline(in, line)) {
-      ++line_number;
-      size_t first = line.find_first_not_of(" \t\r");
-      if (first != std::string::npos && line[first] != '#') return true;
-    }
-    return false;
-  };
-  if (!next_line() || line.find("OFF") == std::string::npos || line.find("BINARY") != std::string::npos) return false;
-  std::istringstream header(line.substr(line.find("OFF") + 3));
-  if (header >> vertices >> faces) return true;
-  if (!next_line()) return false;
-  std::istringstream counts(line);
-  return bool(counts >> vertices >> faces);
-}
 
 // Ascii OFF and PLY: a coordinate that is not a finite number ("nan", "inf",
 // garbage), or a file that ends early, derails OpenMesh's stream parser,
@@ -525,7 +515,18 @@ std::string find_bad_ascii_vertex_line(const std::string& path, const std::strin
   };
   uint64_t vertices = 0, faces = 0;
   if (suffix == "off") {
-    if (!read_off_counts(in, vertices, faces, number)) return {};
+    if (!next_line(true) || line.find("OFF") == std::string::npos) return {};  // OpenMesh reports it
+    // OpenMesh's binary OFF reader trusts its counts as the ascii one does,
+    // and its layout varies with the header's letters: not checked, refused.
+    if (line.find("BINARY") != std::string::npos)
+      return "binary OFF is not supported (convert it to ascii OFF or to PLY)";
+    // Counts on the OFF line or the next; without them OpenMesh's reader
+    // loops, growing memory ("COFFp", found by fuzz/fuzz_load_bake).
+    std::istringstream header(line.substr(line.find("OFF") + 3));
+    if (!(header >> vertices >> faces)) {
+      std::istringstream counts(next_line(true) ? line : std::string());
+      if (!(counts >> vertices >> faces)) return "OFF header has no vertex and face counts (truncated or corrupt)";
+    }
   } else {
     bool ascii = false, in_vertex = false;
     while (next_line(false)) {
