@@ -5,14 +5,15 @@ target_link_options(fuzz_load_bake PRIVATE -fsanitize=fuzzer)
 target_link_libraries(fuzz_load_bake PRIVATE aobox_core)
 
 if(AOBOX_BUILD_TESTS)
-  # A fixed number of inputs from the seed corpus (docs/stability.md): new
-  # inputs go to a scratch corpus in the build tree, never into fuzz/corpus;
-  # a crash or leak leaves its input as crash-* / leak-* beside it.
-  set(work ${CMAKE_CURRENT_BINARY_DIR}/corpus-work)
-  file(MAKE_DIRECTORY ${work})
+  # A fixed number of inputs grown from the seed corpus (docs/stability.md),
+  # the same every run: -seed_inputs reads the seeds without a corpus folder,
+  # so nothing is written back, neither to fuzz/corpus nor to the build tree,
+  # except a finding, left as crash-* / oom-* / timeout-* beside the binary.
+  file(GLOB seeds CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/corpus/*)
+  list(JOIN seeds "," seed_list)
   add_test(NAME fuzz_load_bake
            COMMAND fuzz_load_bake -runs=2000 -seed=1 -max_len=4096 -timeout=30 -rss_limit_mb=4096
-                   -artifact_prefix=${CMAKE_CURRENT_BINARY_DIR}/ ${work} ${CMAKE_CURRENT_SOURCE_DIR}/corpus
+                   -artifact_prefix=${CMAKE_CURRENT_BINARY_DIR}/ -seed_inputs=${seed_list}
            WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
   set_tests_properties(fuzz_load_bake PROPERTIES TIMEOUT 1800)
 endif()

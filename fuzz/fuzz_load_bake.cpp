@@ -8,7 +8,7 @@
 // -timeout) is a finding. A mesh that loads is checked, baked, and its
 // accessibility must be finite and in [0, 1].
 //
-//   build-asan/fuzz/fuzz_load_bake -runs=2000 build-asan/fuzz/corpus-work fuzz/corpus
+//   build-asan/fuzz/fuzz_load_bake -runs=100000 build-asan/fuzz/corpus-work fuzz/corpus
 #include <unistd.h>
 
 #include <cmath>

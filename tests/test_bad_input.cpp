@@ -164,6 +164,9 @@ TEST_F(BadInput, TruncatedFiles) {
   expect_invalid("half.ply", ply.substr(0, ply.size() / 2), "PLY element 'vertex' ends at entry");
   // Cut in the header, in the vertices, in a face line.
   expect_invalid("header_cut.ply", ply.substr(0, ply.find("end_header") - 3), "truncated or corrupt");
+  expect_invalid("upper_magic.ply", "PLY\nformat ascii\n\0\0es f", "format line is not 'format ascii 1.0'");
+  expect_invalid("no_magic.ply", "element vertex 3\n", "does not start with 'ply'");
+  expect_invalid("space_magic.ply", " ply\nformat ascii 1.0\ncomment seed\nelemen0t", "not a PLY header keyword");
   expect_invalid("no_end_header.ply", kPlyAsciiHeader.substr(0, kPlyAsciiHeader.size() - 11), "no end_header");
   expect_invalid("vertices_cut.ply", kPlyAsciiHeader + "0 0 0\n1 0",
                  "PLY element 'vertex' ends at entry 1 of 3 (truncated)");
@@ -172,7 +175,9 @@ TEST_F(BadInput, TruncatedFiles) {
   expect_invalid("cut_faces.off", "OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", "ends after 1 of 2 faces (truncated)");
   expect_invalid("cut.stl", binary_stl(12, 6), "binary STL header claims 12 triangles");
   // OpenMesh's OFF reader grew without bound on these (found by fuzz/fuzz_load_bake).
-  expect_invalid("no_counts.off", "COFFp", "OFF header has no vertex and face counts");
+  expect_invalid("no_counts.off", "COFFp", "does not start with an OFF header ('COFFp')");
+  expect_invalid("two_counts.off", "OFF\n3 1\n", "OFF header has no vertex, face and edge counts");
+  expect_invalid("glued_header.off", "OFF0 0*", "does not start with an OFF header ('OFF0')");
   expect_invalid("binary.off", "OFF BINARY\n" + std::string(12, '\x7f'), "binary OFF is not supported");
 }
 
@@ -254,8 +259,12 @@ TEST_F(BadInput, AbsurdFaceLengths) {
   // A face claiming -1 (read as 4294967295) or 1e8 vertices: OpenMesh's
   // readers grew a vector to gigabytes (found by fuzz/fuzz_load_bake).
   const std::string vertices = "0 0 0\n1 0 0\n0 1 0\n";
-  expect_invalid("minus_one.off", "OFF\n3 1 0\n" + vertices + "-1 0 1 2\n", "face claims '-1' vertices");
-  expect_invalid("huge.off", "OFF\n3 1 0\n" + vertices + "100000000 0 1 2\n", "face claims '100000000' vertices");
+  expect_invalid("minus_one.off", "OFF\n3 1 0\n" + vertices + "-1 0 1 2\n",
+                 "face 0 has vertex count '-1', not a count");
+  expect_invalid("huge.off", "OFF\n3 1 0\n" + vertices + "100000000 0 1 2\n",
+                 "face 0 claims 100000000 vertices, the file ends after 3");
+  expect_invalid("glued.off", "OFF\n3 1 0\n" + vertices + "3 0 1 2-1\n",
+                 "face 0 has vertex index '2-1', not a whole number");
   std::string int_lists = kPlyAsciiHeader;
   int_lists.replace(int_lists.find("list uchar int"), 14, "list int int");
   expect_invalid("minus_one.ply", int_lists + vertices + "-1 0 1 2\n", "has a list of -1 entries");

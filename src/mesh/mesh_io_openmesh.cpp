@@ -350,13 +350,23 @@ void check_ply(const std::string& path, uint64_t file_bytes) {
   auto fail = [&](const std::string& problem) { throw file_error(ErrorCode::invalid_input, path, problem); };
   std::ifstream in(path, std::ios::binary);
   std::string line, format;
-  if (!std::getline(in, line) || line.compare(0, 3, "ply") != 0) return;  // not PLY: OpenMesh reports it
+  // The magic word as OpenMesh finds it: after any whitespace, in any case
+  // (" ply" and "PLY" are PLY to it, and its header parser looped on both:
+  // found by fuzz/fuzz_load_bake). A .ply file without it is refused here.
+  char magic[3] = {};
+  in >> std::ws;
+  in.read(magic, 3);
+  std::string word(magic, size_t(std::max<std::streamsize>(in.gcount(), 0)));
+  std::transform(word.begin(), word.end(), word.begin(), [](unsigned char ch) { return char(std::tolower(ch)); });
+  if (word != "ply") fail("does not start with 'ply' (not a PLY file)");
+  std::getline(in, line);  // the rest of the magic line
   std::vector<Element> elements;
   bool ended = false;
   // A header is a few hundred bytes: end_header must come within 1 MiB.
   constexpr size_t kMaxHeaderBytes = size_t(1) << 20;
   size_t line_number = 1;
-  for (size_t read = line.size() + 1; read < kMaxHeaderBytes && std::getline(in, line); read += line.size() + 1) {
+  for (size_t read = size_t(std::max<std::streamoff>(in.tellg(), 0)); read < kMaxHeaderBytes && std::getline(in, line);
+       read += line.size() + 1) {
     ++line_number;
     std::istringstream fields(line);
     std::string keyword, a, b, c, d, extra;
@@ -515,18 +525,34 @@ std::string find_bad_ascii_vertex_line(const std::string& path, const std::strin
   };
   uint64_t vertices = 0, faces = 0;
   if (suffix == "off") {
-    if (!next_line(true) || line.find("OFF") == std::string::npos) return {};  // OpenMesh reports it
-    // OpenMesh's binary OFF reader trusts its counts as the ascii one does,
-    // and its layout varies with the header's letters: not checked, refused.
-    if (line.find("BINARY") != std::string::npos)
-      return "binary OFF is not supported (convert it to ascii OFF or to PLY)";
-    // Counts on the OFF line or the next; without them OpenMesh's reader
-    // loops, growing memory ("COFFp", found by fuzz/fuzz_load_bake).
-    std::istringstream header(line.substr(line.find("OFF") + 3));
-    if (!(header >> vertices >> faces)) {
-      std::istringstream counts(next_line(true) ? line : std::string());
-      if (!(counts >> vertices >> faces)) return "OFF header has no vertex and face counts (truncated or corrupt)";
+    // The header exactly: a keyword [ST][C][N]OFF, then three whole-number
+    // counts and nothing else, on one line or two. OpenMesh reads it as a
+    // stream of words and loops, growing memory, when they are not what it
+    // expects ("COFFp", "OFF0 0*": found by fuzz/fuzz_load_bake).
+    std::vector<std::string> words;
+    while (words.size() < 4 && next_line(true)) {
+      std::istringstream fields(line);
+      std::string word;
+      while (fields >> word) words.push_back(word);
+      if (words.size() >= 2 && words[1] == "BINARY")
+        // OpenMesh's binary OFF reader trusts its counts as the ascii one
+        // does, and its layout varies with the keyword's letters: refused.
+        return "binary OFF is not supported (convert it to ascii OFF or to PLY)";
     }
+    const std::string keyword = words.empty() ? std::string() : words[0];
+    bool off_keyword = keyword.size() >= 3 && keyword.compare(keyword.size() - 3, 3, "OFF") == 0 &&
+                       keyword.find_first_not_of("STCN") == keyword.size() - 3;
+    if (!off_keyword) return "does not start with an OFF header ('" + keyword + "')";
+    // Plain digits, at most 19 of them (below 2^63): no sign, no overflow
+    // (std::stoull threw past the error handling on 70 digits: the fuzzer).
+    auto count = [](const std::string& word) {
+      return !word.empty() && word.size() <= 19 &&
+             std::all_of(word.begin(), word.end(), [](unsigned char ch) { return std::isdigit(ch); });
+    };
+    if (words.size() != 4 || !count(words[1]) || !count(words[2]) || !count(words[3]))
+      return "OFF header has no vertex, face and edge counts (truncated or corrupt)";
+    vertices = std::strtoull(words[1].c_str(), nullptr, 10);
+    faces = std::strtoull(words[2].c_str(), nullptr, 10);
   } else {
     bool ascii = false, in_vertex = false;
     while (next_line(false)) {
@@ -555,23 +581,37 @@ std::string find_bad_ascii_vertex_line(const std::string& path, const std::strin
     }
     if (count < 3) return "line " + std::to_string(number) + ": vertex has fewer than 3 coordinates";
   }
-  for (uint64_t f = 0; f < faces; ++f) {
-    if (!next_line(suffix == "off"))
-      return "ends after " + std::to_string(f) + " of " + std::to_string(faces) + " faces (truncated)";
-    if (suffix != "off") continue;
-    // A face's vertex count OpenMesh would trust: -1 became 4294967295 and a
-    // 4 GB vector (found by fuzz/fuzz_load_bake).
-    std::istringstream fields(line);
-    std::string count, token;
-    fields >> count;
-    uint64_t rest = 0;
-    while (fields >> token && token[0] != '#') ++rest;
-    char* end = nullptr;
-    long long n = std::strtoll(count.c_str(), &end, 10);
-    if (end != count.c_str() + count.size() || n < 0 || uint64_t(n) > rest)
-      return "line " + std::to_string(number) + ": face claims '" + count + "' vertices, the line has " +
-             std::to_string(rest) + " indices";
+  if (suffix == "off") {
+    // Faces as OpenMesh reads them: a stream of words, not lines (words after
+    // a face's indices become the next face's count), each count trusted:
+    // -1 became 4294967295 and a 4 GB vector, and "2-1" is read as 2 and -1
+    // (found by fuzz/fuzz_load_bake). So every word must be a whole number,
+    // and every count must be followed by that many.
+    std::string token;
+    auto whole_number = [](const std::string& t, long long& value) {  // and within OpenMesh's 32-bit ints
+      char* end = nullptr;
+      value = std::strtoll(t.c_str(), &end, 10);
+      return !t.empty() && end == t.c_str() + t.size() && value >= INT32_MIN && value <= INT32_MAX;
+    };
+    for (uint64_t f = 0; f < faces; ++f) {
+      long long n = 0, index = 0;
+      if (!(in >> token))
+        return "ends after " + std::to_string(f) + " of " + std::to_string(faces) + " faces (truncated)";
+      if (!whole_number(token, n) || n < 0)
+        return "face " + std::to_string(f) + " has vertex count '" + token + "', not a count";
+      for (long long k = 0; k < n; ++k) {
+        if (!(in >> token))
+          return "face " + std::to_string(f) + " claims " + std::to_string(n) + " vertices, the file ends after " +
+                 std::to_string(k) + " (truncated)";
+        if (!whole_number(token, index))
+          return "face " + std::to_string(f) + " has vertex index '" + token + "', not a whole number";
+      }
+    }
+    return {};
   }
+  for (uint64_t f = 0; f < faces; ++f)
+    if (!next_line(false))
+      return "ends after " + std::to_string(f) + " of " + std::to_string(faces) + " faces (truncated)";
   return {};
 }
 
