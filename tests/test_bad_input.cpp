@@ -243,6 +243,9 @@ TEST_F(BadInput, AbsurdCountsInHeaders) {
                  "'pro`erty' is not a PLY header keyword");
   expect_invalid("bad_version.ply", "ply\nformat ascii \xcd\xcd1.0\nelement vertex 3\nend_header\n",
                  "format line is not 'format ascii 1.0'");
+  expect_invalid("long_version.ply",
+                 "ply\nformat ascii 1" + std::string(90, '3') + ".0\nelement vertex 3\nend_header\n",
+                 "format line is not 'format ascii 1.0'");
   expect_invalid("extra_word.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float z ny\nend_header\n",
                  "property line has 4 words");
   expect_invalid("bad_type.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty real x\nend_header\n",

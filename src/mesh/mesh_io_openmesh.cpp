@@ -285,6 +285,32 @@ bool is_finite_number(const std::string& token) {
   return !token.empty() && end == token.c_str() + token.size() && std::isfinite(value);
 }
 
+// True when `t` is one whole decimal number as std::istream reads it,
+// finite, and for an integer within 32 bits: [+-]digits, or with a fraction
+// and an exponent when not `integer`. Words a stream would split ("0+0" is
+// 0 and +0, "0x10" is 0 and x10) or fail on (inf, nan, 1e999) are not.
+bool is_stream_number(const std::string& t, bool integer) {
+  size_t i = 0, n = t.size(), digits = 0;
+  auto digit = [&](size_t k) { return k < n && std::isdigit(static_cast<unsigned char>(t[k])); };
+  if (i < n && (t[i] == '+' || t[i] == '-')) ++i;
+  for (; digit(i); ++i) ++digits;
+  if (integer) {
+    if (digits == 0 || i != n) return false;
+    long long value = std::strtoll(t.c_str(), nullptr, 10);
+    return digits <= 10 && value >= INT32_MIN && value <= INT32_MAX;
+  }
+  if (i < n && t[i] == '.')
+    for (++i; digit(i); ++i) ++digits;
+  if (digits == 0) return false;
+  if (i < n && (t[i] == 'e' || t[i] == 'E')) {
+    ++i;
+    if (i < n && (t[i] == '+' || t[i] == '-')) ++i;
+    if (!digit(i)) return false;
+    while (digit(i)) ++i;
+  }
+  return i == n && std::isfinite(std::strtod(t.c_str(), nullptr));
+}
+
 // Bytes of a PLY scalar type; 0 for a name PLY does not define.
 int ply_type_bytes(const std::string& t) {
   if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
@@ -341,6 +367,7 @@ void check_ply(const std::string& path, uint64_t file_bytes) {
     bool list = false;
     int count_bytes = 0, item_bytes = 0;  // item_bytes: the scalar's size for a non-list
     bool count_signed = false;
+    bool item_integer = false;  // the scalar (or list item) is an integer type
   };
   struct Element {
     std::string name;
@@ -390,7 +417,10 @@ void check_ply(const std::string& path, uint64_t file_bytes) {
       format = a;
       if (format != "ascii" && format != "binary_little_endian" && format != "binary_big_endian")
         header_error("format '" + format + "' is not ascii, binary_little_endian or binary_big_endian");
-      if (words != 3 || !is_finite_number(b)) header_error("format line is not 'format " + format + " 1.0'");
+      // The version too: a 90-digit one overflows OpenMesh's float and fails
+      // its stream (another loop, found by fuzz/fuzz_load_bake). PLY is 1.0.
+      if (words != 3 || !is_stream_number(b, false) || !(std::fabs(std::strtod(b.c_str(), nullptr)) < 100))
+        header_error("format line is not 'format " + format + " 1.0'");
       continue;
     }
     if (keyword == "property") {
@@ -402,6 +432,7 @@ void check_ply(const std::string& path, uint64_t file_bytes) {
       p.count_signed = b == "char" || b == "int8" || b == "short" || b == "int16" || b == "int" || b == "int32";
       p.count_bytes = p.list ? ply_type_bytes(b) : 0;
       p.item_bytes = ply_type_bytes(type);
+      p.item_integer = type.find("float") == std::string::npos && type != "double";
       if (p.item_bytes == 0) header_error("property type '" + type + "' is not a PLY type");
       if (p.list && (p.count_bytes == 0 || b.compare(0, 5, "float") == 0 || b == "double"))
         header_error("list count type '" + b + "' is not a PLY integer type");
@@ -429,17 +460,27 @@ void check_ply(const std::string& path, uint64_t file_bytes) {
          " entries, more than the rest of the file holds (corrupt)");
   };
   if (format == "ascii") {
+    // OpenMesh reads ascii PLY as a stream of numbers: every word must be one
+    // whole number of its property's kind, or the stream shifts (the fuzzer's
+    // "0+0" became a list of 4294967295 entries) or fails.
     std::string token;
+    auto number = [&](const Element& e, uint64_t i, bool integer) {
+      if (!(in >> token)) truncated(e, i);
+      if (!is_stream_number(token, integer))
+        fail("PLY element '" + e.name + "' entry " + std::to_string(i) + ": '" + token + "' is not a finite " +
+             (integer ? "integer" : "number"));
+    };
     for (const Element& e : elements)
       for (uint64_t i = 0; i < e.count; ++i)
         for (const Property& p : e.properties) {
-          if (!(in >> token)) truncated(e, i);
-          if (!p.list) continue;
-          char* end = nullptr;
-          long long n = std::strtoll(token.c_str(), &end, 10);
-          if (end != token.c_str() + token.size() || n < 0 || uint64_t(n) > file_bytes) bad_list(e, i, token);
-          for (long long k = 0; k < n; ++k)
-            if (!(in >> token)) truncated(e, i);
+          if (!p.list) {
+            number(e, i, p.item_integer);
+            continue;
+          }
+          number(e, i, true);
+          long long n = std::strtoll(token.c_str(), nullptr, 10);
+          if (n < 0 || uint64_t(n) > file_bytes) bad_list(e, i, token);
+          for (long long k = 0; k < n; ++k) number(e, i, p.item_integer);
         }
     return;
   }
