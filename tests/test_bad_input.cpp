@@ -241,7 +241,7 @@ TEST_F(BadInput, AbsurdCountsInHeaders) {
   // An unknown keyword or type made it loop forever (found by fuzz/fuzz_load_bake).
   expect_invalid("bad_keyword.ply", "ply\nformat ascii 1.0\nelement vertex 3\npro`erty float x\nend_header\n",
                  "'pro`erty' is not a PLY header keyword");
-  expect_invalid("bad_version.ply", "ply\nformat ascii \xcd\xcd1.0\nelement vertex 3\nend_header\n",
+  expect_invalid("bad_version.ply", "ply\nformat ascii \xcd\xcd" "1.0\nelement vertex 3\nend_header\n",
                  "format line is not 'format ascii 1.0'");
   expect_invalid("long_version.ply",
                  "ply\nformat ascii 1" + std::string(90, '3') + ".0\nelement vertex 3\nend_header\n",
