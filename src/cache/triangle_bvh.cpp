@@ -48,6 +48,11 @@ int clip_axis(const Vec3f* in, int n, Vec3f* out, int axis, float value, float s
   return m;
 }
 
+Vec3f unit_normal(const Vec3f& n) {
+  float m = max_component(abs(n));
+  return m > 0 ? normalize_or_zero(n / m) : Vec3f();
+}
+
 // Point of triangle (a, b, c) closest to p (Ericson, Real-Time Collision
 // Detection, 5.1.5).
 Vec3f closest_on_triangle(const Vec3f& p, const Vec3f& a, const Vec3f& b, const Vec3f& c) {
@@ -159,7 +164,9 @@ bool TriangleBvh::any_in_box_front(const Box3f& box, const Vec3f& p, const Vec3f
       const auto& tri = triangles_[order_[i]];
       Vec3f poly[16] = {positions_[tri[0]], positions_[tri[1]], positions_[tri[2]]};
       // A zero-area triangle occludes no ray, so it is no geometry here either.
-      Vec3f facing = normalize_or_zero(cross(poly[1] - poly[0], poly[2] - poly[0]));
+      // Scaled by its largest component first, so that neither 1e-9 nor 1e12
+      // scenes underflow or overflow the length.
+      Vec3f facing = unit_normal(cross(poly[1] - poly[0], poly[2] - poly[0]));
       if (facing == Vec3f() || (max_facing < 1.0f && !(dot(facing, n) < max_facing))) continue;
       int m = clip_polygon_to_box(poly, 3, box);
       for (int k = 0; k < m; ++k)
@@ -194,7 +201,7 @@ bool TriangleBvh::any_above_horizon(const Vec3f& p, const Vec3f& n, float radius
     for (uint32_t i = node.first; i < node.first + node.count; ++i) {
       const auto& tri = triangles_[order_[i]];
       const Vec3f &a = positions_[tri[0]], &b = positions_[tri[1]], &c = positions_[tri[2]];
-      if (normalize_or_zero(cross(b - a, c - a)) == Vec3f()) continue;  // zero area: occludes nothing
+      if (cross(b - a, c - a) == Vec3f()) continue;  // zero area: occludes nothing
       Vec3f poly[16] = {a, b, c};
       int m = clip_polygon_to_box(poly, 3, region);
       if (m == 0) continue;
