@@ -55,6 +55,29 @@ std::string warning_summary(const MeshCheck& c) {
   return s;
 }
 
+std::vector<float> bake_points(const BakeJob& job, const TracedScene& scene, const SamplePoints& points,
+                               BakeSummary& summary, CacheInspection* inspection) {
+  MonteCarloOptions mc = job.monte_carlo;
+  summary.max_distance = job.distance.resolve(summary.check.bounds.diagonal());
+  mc.max_distance = float(summary.max_distance);
+  if (points.size() == 0) return {};
+  if (job.method == BakeMethod::cache) {
+    CacheOptions cache = job.cache;
+    cache.seed = mc.seed;
+    cache.max_distance = mc.max_distance;
+    CacheStats stats;
+    std::vector<float> a = bake_cache(scene, points, cache, job.progress, &stats, inspection);
+    summary.rays_traced = stats.rays_total();
+    summary.method_stats = stats.as_map();
+    return a;
+  }
+  MonteCarloStats stats;
+  std::vector<float> a = bake_monte_carlo(scene, scene.frame(), points, mc, job.progress, &stats);
+  summary.rays_traced = stats.rays_traced;
+  summary.method_stats["points_without_normal"] = double(stats.points_without_normal);
+  return a;
+}
+
 BakeSummary run_bake(const BakeJob& job) {
   if (job.lightmap.texels > 0) return run_lightmap_bake(job);
   if (file_suffix(job.output) == "exr" || file_suffix(job.output) == "png")
@@ -97,25 +120,9 @@ BakeSummary run_bake(const BakeJob& job) {
   summary.seconds.build = clock.seconds();
 
   clock.restart();
-  MonteCarloOptions mc = job.monte_carlo;
-  summary.max_distance = job.distance.resolve(summary.check.bounds.diagonal());
-  mc.max_distance = float(summary.max_distance);
-  std::vector<float> accessibility;
+  const MonteCarloOptions& mc = job.monte_carlo;
   CacheInspection inspection;
-  if (job.method == BakeMethod::cache) {
-    CacheOptions cache = job.cache;
-    cache.seed = mc.seed;
-    cache.max_distance = mc.max_distance;
-    CacheStats stats;
-    accessibility = bake_cache(*scene, points, cache, job.progress, &stats, &inspection);
-    summary.rays_traced = stats.rays_total();
-    summary.method_stats = stats.as_map();
-  } else {
-    MonteCarloStats stats;
-    accessibility = bake_monte_carlo(*scene, scene->frame(), points, mc, job.progress, &stats);
-    summary.rays_traced = stats.rays_traced;
-    summary.method_stats["points_without_normal"] = double(stats.points_without_normal);
-  }
+  std::vector<float> accessibility = bake_points(job, *scene, points, summary, &inspection);
   summary.seconds.bake = clock.seconds();
   double sum = 0;
   for (float a : accessibility) sum += a;

@@ -63,6 +63,13 @@ struct BakeSummary {
   LightmapStats lightmap;                      // lightmap bakes only
 };
 
+// The bake phase shared by vertex and lightmap bakes: runs the job's method
+// over `points`, filling rays_traced, max_distance and method_stats.
+class TracedScene;
+struct SamplePoints;
+std::vector<float> bake_points(const BakeJob& job, const TracedScene& scene, const SamplePoints& points,
+                               BakeSummary& summary, CacheInspection* inspection = nullptr);
+
 // Runs the whole job. Throws aobox::Error; on error no output file exists.
 BakeSummary run_bake(const BakeJob& job);
 // The lightmap mode of run_bake (job.lightmap.texels > 0), lightmap_bake.cpp.

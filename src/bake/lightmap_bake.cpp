@@ -118,24 +118,7 @@ BakeSummary run_lightmap_bake(const BakeJob& job) {
   summary.seconds.build = clock.seconds();
 
   clock.restart();
-  MonteCarloOptions mc = job.monte_carlo;
-  summary.max_distance = job.distance.resolve(summary.check.bounds.diagonal());
-  mc.max_distance = float(summary.max_distance);
-  std::vector<float> accessibility;
-  if (points.size() > 0 && job.method == BakeMethod::cache) {
-    CacheOptions cache = job.cache;
-    cache.seed = mc.seed;
-    cache.max_distance = mc.max_distance;
-    CacheStats stats;
-    accessibility = bake_cache(*scene, points, cache, job.progress, &stats);
-    summary.rays_traced = stats.rays_total();
-    summary.method_stats = stats.as_map();
-  } else if (points.size() > 0) {
-    MonteCarloStats stats;
-    accessibility = bake_monte_carlo(*scene, scene->frame(), points, mc, job.progress, &stats);
-    summary.rays_traced = stats.rays_traced;
-    summary.method_stats["points_without_normal"] = double(stats.points_without_normal);
-  }
+  std::vector<float> accessibility = bake_points(job, *scene, points, summary);
   summary.rays_traced += uint64_t(lo.inside_rays) * tp.texels.size();
   summary.seconds.bake = clock.seconds();
 
@@ -171,13 +154,13 @@ BakeSummary run_lightmap_bake(const BakeJob& job) {
   std::string method_options =
       job.method == BakeMethod::cache
           ? fmt::format("box-size={:g} buffer-res={}", job.cache.box_size, job.cache.buffer_resolution)
-          : fmt::format("rays={}", mc.rays);
+          : fmt::format("rays={}", job.monte_carlo.rays);
   wo.attributes = {
       {"aoboxVersion", AOBOX_VERSION},
       {"aoboxInput", job.input},
       {"aoboxMethod", to_string(job.method)},
       {"aoboxMethodOptions", method_options},
-      {"aoboxSeed", std::to_string(mc.seed)},
+      {"aoboxSeed", std::to_string(job.monte_carlo.seed)},
       {"aoboxMaxDistance", std::isfinite(summary.max_distance) ? fmt::format("{:.9g}", summary.max_distance) : "inf"},
       {"aoboxTexels", std::to_string(lo.texels)},
       {"aoboxSupersample", std::to_string(lo.supersample)},
