@@ -44,15 +44,86 @@ std::string lightmap_warning_summary(const LightmapStats& s) {
   return out;
 }
 
-BakeSummary run_lightmap_bake(const BakeJob& job) {
-  const LightmapOptions& lo = job.lightmap;
-  if (!is_lightmap_path(job.output))
-    throw file_error(ErrorCode::usage, job.output, "--texels writes a lightmap: the output must end in .exr or .png");
+void check_lightmap_options(const LightmapOptions& lo) {
   if (lo.texels > 16384)  // 16384^2 floats are 1 GiB already
     throw Error(ErrorCode::usage, "--texels must be at most 16384");
   if (lo.uv_set != 0)
     throw Error(ErrorCode::usage,
                 "--uv-set " + std::to_string(lo.uv_set) + ": the meshes aobox reads carry one UV set (0)");
+}
+
+Mesh lightmap_layout(Mesh mesh, const std::string& input, const LightmapOptions& lo, LightmapStats& stats) {
+  if (lo.unwrap) {
+    Stopwatch unwrap_clock;
+    UnwrapOptions uo;
+    uo.resolution = lo.texels;
+    mesh = unwrap_mesh(mesh, uo, &stats.unwrap);
+    stats.seconds_unwrap = unwrap_clock.seconds();
+  } else if (!mesh.has_texcoords()) {
+    throw file_error(ErrorCode::invalid_input, input,
+                     "has no texture coordinates (UVs) for a lightmap: add --unwrap to make a lightmap layout "
+                     "(written beside the lightmap as OUT_unwrapped.obj)");
+  }
+  return mesh;
+}
+
+LightmapSamples build_lightmap_samples(const Mesh& mesh, const std::vector<Vec3f>& normals, const LightmapOptions& lo,
+                                       LightmapStats& stats) {
+  LightmapSamples s;
+  s.triangulation = triangulate(mesh);
+  s.scene = TracedScene::build(mesh, s.triangulation);
+  Stopwatch texel_clock;
+  TexelOptions to;
+  to.width = to.height = lo.texels;
+  to.supersample = lo.supersample;
+  to.normals = lo.normals;
+  s.texels = texel_points(mesh, s.triangulation, normals, s.scene->frame(), to);
+  stats.seconds_texels = texel_clock.seconds();
+  Stopwatch inside_clock;
+  s.inside = lo.inside_rays > 0 ? mark_texels_inside(*s.scene, s.triangulation, normals, s.texels, lo.inside_rays)
+                                : std::vector<uint8_t>(s.texels.texels.size(), 0);
+  stats.seconds_inside = inside_clock.seconds();
+  const size_t K = s.texels.samples_per_texel();
+  std::vector<uint32_t> keep;
+  keep.reserve(s.texels.points.size());
+  for (size_t g = 0; g < s.texels.texels.size(); ++g)
+    if (!s.inside[g])
+      for (size_t k = 0; k < K; ++k) keep.push_back(uint32_t(g * K + k));
+  s.points = keep.size() == s.texels.points.size() ? std::move(s.texels.points) : subset_points(s.texels.points, keep);
+  s.texels.points = {};
+  stats.samples = s.points.size();
+  stats.texels = s.texels.stats;
+  return s;
+}
+
+Lightmap lightmap_from_samples(const LightmapSamples& s, const std::vector<float>& accessibility, double* mean_baked) {
+  const TexelPoints& tp = s.texels;
+  const size_t K = tp.samples_per_texel();
+  Lightmap map(tp.width, tp.height);
+  double sum = 0;
+  size_t baked = 0;
+  for (size_t g = 0, next = 0; g < tp.texels.size(); ++g) {
+    uint32_t t = tp.texels[g];
+    if (s.inside[g]) {
+      map.state[t] = TexelState::filled;
+      continue;
+    }
+    double texel_sum = 0;
+    for (size_t k = 0; k < K; ++k) texel_sum += accessibility[next++];
+    map.value[t] = float(texel_sum / double(K));
+    map.state[t] = TexelState::baked;
+    sum += map.value[t];
+    ++baked;
+  }
+  if (mean_baked) *mean_baked = baked ? sum / double(baked) : 0;
+  return map;
+}
+
+BakeSummary run_lightmap_bake(const BakeJob& job) {
+  const LightmapOptions& lo = job.lightmap;
+  if (!is_lightmap_path(job.output))
+    throw file_error(ErrorCode::usage, job.output, "--texels writes a lightmap: the output must end in .exr or .png");
+  check_lightmap_options(lo);
   ensure_not_same_file(job.input, job.output);
   ensure_writable_target(job.output);
   std::string unwrapped = lo.unwrap ? unwrapped_mesh_path(job.output) : "";
@@ -77,72 +148,24 @@ BakeSummary run_lightmap_bake(const BakeJob& job) {
     mesh = subdivide(mesh, job.subdivision, &summary.subdivision, job.input);
     summary.seconds.subdivide = subdivide_clock.seconds();
   }
-  if (lo.unwrap) {
-    Stopwatch unwrap_clock;
-    UnwrapOptions uo;
-    uo.resolution = lo.texels;
-    mesh = unwrap_mesh(mesh, uo, &ls.unwrap);
-    ls.seconds_unwrap = unwrap_clock.seconds();
-  } else if (!mesh.has_texcoords()) {
-    throw file_error(ErrorCode::invalid_input, job.input,
-                     "has no texture coordinates (UVs) for a lightmap: add --unwrap to make a lightmap layout "
-                     "(written beside the lightmap as OUT_unwrapped.obj)");
-  }
+  mesh = lightmap_layout(std::move(mesh), job.input, lo, ls);
   summary.check = check_mesh(mesh);
   std::vector<Vec3f> normals = vertex_normals(mesh);
   summary.seconds.load = clock.seconds() - summary.seconds.subdivide;
 
   clock.restart();
-  Triangulation triangulation = triangulate(mesh);
-  std::unique_ptr<TracedScene> scene = TracedScene::build(mesh, triangulation);
-  Stopwatch texel_clock;
-  TexelOptions to;
-  to.width = to.height = lo.texels;
-  to.supersample = lo.supersample;
-  to.normals = lo.normals;
-  TexelPoints tp = texel_points(mesh, triangulation, normals, scene->frame(), to);
-  ls.seconds_texels = texel_clock.seconds();
-  Stopwatch inside_clock;
-  std::vector<uint8_t> inside = lo.inside_rays > 0
-                                    ? mark_texels_inside(*scene, triangulation, normals, tp, lo.inside_rays)
-                                    : std::vector<uint8_t>(tp.texels.size(), 0);
-  ls.seconds_inside = inside_clock.seconds();
-  const size_t K = tp.samples_per_texel();
-  std::vector<uint32_t> keep;
-  keep.reserve(tp.points.size());
-  for (size_t g = 0; g < tp.texels.size(); ++g)
-    if (!inside[g])
-      for (size_t k = 0; k < K; ++k) keep.push_back(uint32_t(g * K + k));
-  SamplePoints points = keep.size() == tp.points.size() ? std::move(tp.points) : subset_points(tp.points, keep);
-  ls.samples = points.size();
+  LightmapSamples samples = build_lightmap_samples(mesh, normals, lo, ls);
   summary.seconds.build = clock.seconds();
 
   clock.restart();
-  std::vector<float> accessibility = bake_points(job, *scene, points, summary);
-  summary.rays_traced += uint64_t(lo.inside_rays) * tp.texels.size();
+  std::vector<float> accessibility = bake_points(job, *samples.scene, samples.points, summary);
+  summary.rays_traced += uint64_t(lo.inside_rays) * samples.texels.texels.size();
   summary.seconds.bake = clock.seconds();
 
   clock.restart();
-  Lightmap map(lo.texels, lo.texels);
-  double sum = 0;
-  size_t baked = 0;
-  for (size_t g = 0, next = 0; g < tp.texels.size(); ++g) {
-    uint32_t t = tp.texels[g];
-    if (inside[g]) {
-      map.state[t] = TexelState::filled;
-      continue;
-    }
-    double texel_sum = 0;
-    for (size_t k = 0; k < K; ++k) texel_sum += accessibility[next++];
-    map.value[t] = float(texel_sum / double(K));
-    map.state[t] = TexelState::baked;
-    sum += map.value[t];
-    ++baked;
-  }
-  summary.mean_accessibility = baked ? sum / double(baked) : 0;
+  Lightmap map = lightmap_from_samples(samples, accessibility, &summary.mean_accessibility);
   ls.filled_without_value = fill_marked_texels(map);
   ls.padded_texels = pad_lightmap(map, lo.padding);
-  ls.texels = tp.stats;
   ls.seconds_assemble = clock.seconds();
 
   clock.restart();

@@ -3,7 +3,9 @@
 #pragma once
 
 #include <cstddef>
+#include <memory>
 #include <string>
+#include <vector>
 
 #include "output/lightmap.h"
 #include "points/texel_points.h"
@@ -34,6 +36,37 @@ struct LightmapStats {
   std::string unwrapped_mesh;  // path written with --unwrap, else ""
   UnwrapStats unwrap;
 };
+
+// The pieces of a lightmap bake that `aobox sweep --texels` runs too, so the
+// sweep bakes exactly the samples `aobox bake --texels` bakes.
+
+// Throws aobox::Error (usage) unless texels <= 16384 and uv_set is 0.
+void check_lightmap_options(const LightmapOptions& options);
+
+// The layout step of the load phase: with --unwrap, `mesh` with a new UV
+// layout (stats.unwrap, stats.seconds_unwrap); else `mesh` itself, which must
+// have UVs. Throws aobox::Error (invalid_input) naming `input` and --unwrap.
+Mesh lightmap_layout(Mesh mesh, const std::string& input, const LightmapOptions& options, LightmapStats& stats);
+
+struct LightmapSamples {
+  Triangulation triangulation;         // of the mesh, in the traced scene's triangle order
+  std::unique_ptr<TracedScene> scene;  // what every bake traces
+  TexelPoints texels;                  // the covered texels (texels.points is empty: see `points`)
+  std::vector<uint8_t> inside;         // per covered texel: 1 = inside other geometry, not baked
+  SamplePoints points;                 // the samples of the texels not inside, texel by texel
+};
+
+// The build phase: the traced scene, the texel samples and the inside test.
+// Sets stats.texels, stats.samples, stats.seconds_texels and stats.seconds_inside.
+LightmapSamples build_lightmap_samples(const Mesh& mesh, const std::vector<Vec3f>& normals,
+                                       const LightmapOptions& options, LightmapStats& stats);
+
+// The image from one value per sample of `samples.points`: each baked texel
+// the mean of its samples, each texel inside geometry in state `filled` with
+// value 0 (fill_marked_texels gives it its neighbours' mean), the rest empty.
+// `mean_baked`, when given, receives the mean over the baked texels.
+Lightmap lightmap_from_samples(const LightmapSamples& samples, const std::vector<float>& accessibility,
+                               double* mean_baked = nullptr);
 
 // "OUT_unwrapped.obj" for the lightmap OUT.exr / OUT.png.
 std::string unwrapped_mesh_path(const std::string& lightmap_path);

@@ -1,6 +1,7 @@
 #include "sweep/sweep.h"
 
 #include <fmt/core.h>
+#include <fmt/format.h>
 #include <time.h>
 
 #include <algorithm>
@@ -84,6 +85,61 @@ ProgressCallback labelled(const ProgressCallback& progress, const std::string& l
     progress(label + " " + phase, done, total);
   };
 }
+
+// What a sweep bakes (points) and what it scores (units): vertex sweeps
+// score every point; lightmap sweeps score covered texels, each the mean of
+// its samples, texels inside geometry filled from their neighbours, as the
+// bake writes them and `aobox compare` reads them (see sweep.h).
+struct SweepSamples {
+  std::unique_ptr<TracedScene> vertex_scene;  // vertex sweeps
+  SamplePoints vertex_points;
+  LightmapSamples lightmap;  // lightmap sweeps
+  bool texels = false;
+
+  const TracedScene& scene() const { return texels ? *lightmap.scene : *vertex_scene; }
+  const SamplePoints& points() const { return texels ? lightmap.points : vertex_points; }
+  size_t units() const { return texels ? lightmap.texels.texels.size() : vertex_points.size(); }
+  size_t samples_per_unit() const { return texels ? lightmap.texels.samples_per_texel() : 1; }
+
+  // One value per unit from one value per point.
+  std::vector<float> unit_values(std::vector<float> point_values) const {
+    if (!texels) return point_values;
+    Lightmap map = lightmap_from_samples(lightmap, point_values);
+    fill_marked_texels(map);
+    std::vector<float> out(units());
+    for (size_t g = 0; g < out.size(); ++g) out[g] = map.value[lightmap.texels.texels[g]];
+    return out;
+  }
+
+  // The scored units: a seeded subset of `size` (0 = every unit). Of a
+  // lightmap, a subset is drawn from the baked texels only (sweep.h).
+  std::vector<uint32_t> subset(size_t size, uint64_t seed) const {
+    if (!texels || size == 0) return seeded_subset(units(), size, seed);
+    std::vector<uint32_t> baked;
+    for (size_t g = 0; g < units(); ++g)
+      if (!lightmap.inside[g]) baked.push_back(uint32_t(g));
+    std::vector<uint32_t> picked = seeded_subset(baked.size(), size, seed);
+    for (uint32_t& i : picked) i = baked[i];
+    return picked;
+  }
+
+  // The points of baked units (every sample of each, in order). A unit
+  // inside geometry has none, so `units` must not list one.
+  std::vector<uint32_t> points_of(const std::vector<uint32_t>& units) const {
+    if (!texels) return units;
+    std::vector<uint32_t> first(this->units(), 0);  // first sample of each baked texel
+    for (size_t g = 0, next = 0; g < first.size(); ++g)
+      if (!lightmap.inside[g]) {
+        first[g] = uint32_t(next);
+        next += samples_per_unit();
+      }
+    std::vector<uint32_t> out;
+    out.reserve(units.size() * samples_per_unit());
+    for (uint32_t g : units)
+      for (size_t k = 0; k < samples_per_unit(); ++k) out.push_back(first[g] + uint32_t(k));
+    return out;
+  }
+};
 
 }  // namespace
 
@@ -189,6 +245,12 @@ std::string reference_key_description(const SweepOptions& o, uint64_t mesh_hash)
        (o.distance.fraction_of_diagonal ? " of-diagonal" : " world") + "\n";
   d += "reference rays=" + std::to_string(o.reference_rays) + " seed=" + std::to_string(o.reference_seed) + "\n";
   d += "subset size=" + std::to_string(o.subset_size) + " seed=" + std::to_string(o.subset_seed) + "\n";
+  // Written only for lightmaps, so the keys of vertex references stay as they were.
+  const LightmapOptions& l = o.lightmap;
+  if (l.texels > 0)
+    d += "lightmap texels=" + std::to_string(l.texels) + " supersample=" + std::to_string(l.supersample) +
+         " normals=" + to_string(l.normals) + " uv_set=" + std::to_string(l.uv_set) +
+         " unwrap=" + (l.unwrap ? "1" : "0") + " inside_rays=" + std::to_string(l.inside_rays) + "\n";
   return d;
 }
 
@@ -199,6 +261,15 @@ SweepResult run_sweep(const SweepOptions& options) {
   for (uint32_t k : options.mc_rays) check_rays(k, "--mc-rays");
   if (options.repeats < 1 || options.repeats > kMaxRepeats)
     throw Error(ErrorCode::usage, "--repeat must be 1 .. 100, got " + std::to_string(options.repeats));
+  if (options.lightmap.texels > 0) check_lightmap_options(options.lightmap);
+  if (!options.heatmap_run.empty()) {
+    std::vector<std::string> labels;
+    for (uint32_t k : options.mc_rays) labels.push_back("K=" + std::to_string(k));
+    for (const SweepCacheConfig& c : options.cache_configs) labels.push_back(c.label);
+    if (std::find(labels.begin(), labels.end(), options.heatmap_run) == labels.end())
+      throw Error(ErrorCode::usage, fmt::format("--heatmap-run '{}' is not one of this sweep's runs ({})",
+                                                options.heatmap_run, fmt::join(labels, ", ")));
+  }
 
   ThreadLimit limit(options.threads);
   SweepResult r;
@@ -221,6 +292,9 @@ SweepResult run_sweep(const SweepOptions& options) {
     mesh = subdivide(mesh, options.subdivision, nullptr, options.mesh_path);
     r.subdivide_seconds = subdivide_clock.seconds();
   }
+  SweepSamples samples;
+  samples.texels = options.lightmap.texels > 0;
+  if (samples.texels) mesh = lightmap_layout(std::move(mesh), options.mesh_path, options.lightmap, r.lightmap);
   MeshCheck check = check_mesh(mesh);
   std::vector<Vec3f> normals = vertex_normals(mesh);
   r.load_seconds = clock.seconds() - r.subdivide_seconds;
@@ -231,13 +305,27 @@ SweepResult run_sweep(const SweepOptions& options) {
   r.max_distance = options.distance.resolve(r.diagonal);
 
   clock.restart();
-  std::unique_ptr<TracedScene> scene = TracedScene::build(mesh, triangulate(mesh));
-  SamplePoints points = vertex_points(mesh, normals, scene->frame());
+  if (samples.texels) {
+    samples.lightmap = build_lightmap_samples(mesh, normals, options.lightmap, r.lightmap);
+    r.inside_rays_traced = uint64_t(options.lightmap.inside_rays) * samples.units();
+  } else {
+    samples.vertex_scene = TracedScene::build(mesh, triangulate(mesh));
+    samples.vertex_points = vertex_points(mesh, normals, samples.vertex_scene->frame());
+  }
   r.build_seconds = clock.seconds();
+  const TracedScene& scene = samples.scene();
+  const SamplePoints& points = samples.points();
   r.points = points.size();
+  r.units = samples.units();
   const float max_distance = float(r.max_distance);
-  log(fmt::format("{}: {} points, {} triangles; load {:.3f} s, subdivide {:.3f} s, build {:.3f} s", r.mesh_path,
-                  r.points, r.triangles, r.load_seconds, r.subdivide_seconds, r.build_seconds));
+  if (samples.texels)
+    log(fmt::format("{}: {} samples of {} covered texels ({} inside geometry, not baked), {} triangles; load {:.3f} "
+                    "s, subdivide {:.3f} s, build {:.3f} s (texels {:.3f} s, inside test {:.3f} s)",
+                    r.mesh_path, r.points, r.units, r.lightmap.texels.inside_texels, r.triangles, r.load_seconds,
+                    r.subdivide_seconds, r.build_seconds, r.lightmap.seconds_texels, r.lightmap.seconds_inside));
+  else
+    log(fmt::format("{}: {} points, {} triangles; load {:.3f} s, subdivide {:.3f} s, build {:.3f} s", r.mesh_path,
+                    r.points, r.triangles, r.load_seconds, r.subdivide_seconds, r.build_seconds));
 
   // The reference: from the cache, else baked (and stored).
   std::string description;
@@ -251,7 +339,7 @@ SweepResult run_sweep(const SweepOptions& options) {
       r.reference_path = folder + "/reference-" + stem_of(options.mesh_path) + "-" + r.reference_key + ".bin";
       CachedReference cached;
       std::string problem;
-      if (read_cached_reference(r.reference_path, description, points.size(), cached, &problem)) {
+      if (read_cached_reference(r.reference_path, description, r.units, cached, &problem)) {
         r.reference_cached = true;
         r.subset = std::move(cached.subset);
         r.reference = std::move(cached.values);
@@ -263,30 +351,47 @@ SweepResult run_sweep(const SweepOptions& options) {
     }
   }
   if (!r.reference_cached) {
-    r.subset = seeded_subset(points.size(), options.subset_size, options.subset_seed);
+    r.subset = samples.subset(options.subset_size, options.subset_seed);
     MonteCarloOptions ref;
     ref.rays = options.reference_rays;
     ref.seed = options.reference_seed;
     ref.max_distance = max_distance;
+    ProgressCallback progress = labelled(options.progress, "reference");
     clock.restart();
-    r.reference = bake_monte_carlo(*scene, scene->frame(), points, ref, labelled(options.progress, "reference"),
-                                   nullptr, &r.subset);
+    if (r.subset.size() == r.units) {
+      // Every unit, texels inside geometry too: those need the whole image.
+      r.reference = samples.unit_values(bake_monte_carlo(scene, scene.frame(), points, ref, progress));
+    } else {
+      std::vector<uint32_t> subset_points = samples.points_of(r.subset);
+      std::vector<float> values =
+          bake_monte_carlo(scene, scene.frame(), points, ref, progress, nullptr, &subset_points);
+      const size_t K = samples.samples_per_unit();  // a texel's value is the mean of its samples
+      r.reference.assign(r.subset.size(), 0.0f);
+      for (size_t i = 0; i < r.subset.size(); ++i) {
+        double sum = 0;
+        for (size_t k = 0; k < K; ++k) sum += values[i * K + k];
+        r.reference[i] = float(sum / double(K));
+      }
+    }
     r.reference_seconds = clock.seconds();
     r.reference_threads = r.threads;
     if (!r.reference_path.empty()) {
       try {
         write_cached_reference(r.reference_path, description,
-                               {points.size(), r.subset, r.reference, r.reference_seconds, r.reference_threads});
+                               {r.units, r.subset, r.reference, r.reference_seconds, r.reference_threads});
       } catch (const Error& e) {
         r.warnings.push_back(std::string("reference not cached: ") + e.what());
         r.reference_path.clear();
       }
     }
   }
+  if (samples.texels)
+    for (uint32_t g : r.subset) r.scored_texels.push_back(samples.lightmap.texels.texels[g]);
+  const char* unit_name = samples.texels ? "texels" : "points";
   if (r.reference_cached)
-    log(fmt::format("reference read from {} ({} points)", r.reference_path, r.subset.size()));
+    log(fmt::format("reference read from {} ({} {})", r.reference_path, r.subset.size(), unit_name));
   else
-    log(fmt::format("reference: {} rays on {} points, {:.3f} s", options.reference_rays, r.subset.size(),
+    log(fmt::format("reference: {} rays on {} {}, {:.3f} s", options.reference_rays, r.subset.size(), unit_name,
                     r.reference_seconds));
   uint32_t largest_k = 0;
   for (uint32_t k : options.mc_rays) largest_k = std::max(largest_k, k);
@@ -298,10 +403,14 @@ SweepResult run_sweep(const SweepOptions& options) {
                          "): its own noise inflates the measured RMSE of the best runs");
 
   std::vector<float> scored(r.subset.size());
-  auto score = [&](const std::vector<float>& values, SweepRun& run) {
-    for (size_t i = 0; i < r.subset.size(); ++i) scored[i] = values[r.subset[i]];
+  auto score = [&](std::vector<float> values, SweepRun& run) {
+    std::vector<float> units = samples.unit_values(std::move(values));
+    for (size_t i = 0; i < r.subset.size(); ++i) scored[i] = units[r.subset[i]];
     run.metrics = compute_error_metrics(r.reference, scored, {}, options.metrics);
-    if (run.metrics.count > 0) run.metrics.max_abs_index = r.subset[run.metrics.max_abs_index];
+    if (run.metrics.count > 0)  // a vertex, or an image texel as `aobox compare` gives it
+      run.metrics.max_abs_index =
+          samples.texels ? r.scored_texels[run.metrics.max_abs_index] : r.subset[run.metrics.max_abs_index];
+    if (run.label == options.heatmap_run) r.heatmap_values = scored;
   };
   // Bakes `repeats` times (deterministic output), keeps the fastest.
   auto timed = [&](SweepRun& run, const std::function<std::vector<float>()>& bake) {
@@ -318,7 +427,7 @@ SweepResult run_sweep(const SweepOptions& options) {
         run.bake_cpu_seconds = cpu;
       }
     }
-    score(values, run);
+    score(std::move(values), run);
     log(fmt::format("{} {}: bake {:.3f} s, RMSE {:.5f}", run.method, run.label, run.bake_seconds, run.metrics.rmse));
   };
 
@@ -339,7 +448,7 @@ SweepResult run_sweep(const SweepOptions& options) {
     MonteCarloStats stats;
     timed(run, [&] {
       stats = {};
-      return bake_monte_carlo(*scene, scene->frame(), points, mc, progress, &stats);
+      return bake_monte_carlo(scene, scene.frame(), points, mc, progress, &stats);
     });
     run.rays_traced = stats.rays_traced;
     run.method_stats["points_without_normal"] = double(stats.points_without_normal);
@@ -357,7 +466,7 @@ SweepResult run_sweep(const SweepOptions& options) {
     CacheStats stats;
     timed(run, [&] {
       stats = {};
-      return bake_cache(*scene, points, run.cache, progress, &stats);
+      return bake_cache(scene, points, run.cache, progress, &stats);
     });
     run.rays_traced = stats.rays_total();
     run.method_stats = stats.as_map();

@@ -10,6 +10,15 @@
 // are the same for every method, so the whole-process time of a run is
 // prepare_seconds() + its bake_seconds.
 //
+// Lightmap sweeps (SweepOptions::lightmap.texels > 0) bake the texel samples
+// `aobox bake --texels` bakes (bake/lightmap_bake.h) and score texels as
+// `aobox compare` scores two lightmaps: a texel's value is the mean of its
+// samples and a texel the inside test marked takes its neighbours' mean
+// (fill_marked_texels). With subset_size 0 every covered texel is scored,
+// filled ones included, so the metrics equal `aobox compare REF.exr RUN.exr`;
+// a subset is drawn from the texels that are baked (a filled texel's value
+// comes from neighbours the subset's reference does not have).
+//
 // The reference is itself a Monte Carlo estimate with error about
 // sqrt(A(1-A)/reference_rays) per point (less: its directions are
 // stratified). Its variance adds to every run's measured MSE, so a measured
@@ -24,6 +33,7 @@
 #include <vector>
 
 #include "bake/bake_job.h"
+#include "bake/lightmap_bake.h"
 #include "cache/ambient_cache.h"
 #include "core/progress.h"
 #include "metrics/error_metrics.h"
@@ -77,6 +87,14 @@ struct SweepOptions {
   std::string cache_dir;            // reference cache folder; "" = default_reference_cache_dir()
   bool use_reference_cache = true;  // false: always bake the reference, never read or write the cache
   ErrorMetricOptions metrics;       // threshold of over_threshold
+  // texels > 0: a lightmap sweep over these texel samples (texels,
+  // supersample, normals, uv_set, unwrap, inside_rays; the output options are
+  // not used). texels = 0: one point per vertex.
+  LightmapOptions lightmap;
+  // The label of a run ("default", "K=32", ...) whose scored values are kept
+  // in SweepResult::heatmap_values; "" = none. run_sweep refuses a label that
+  // is not one of the runs.
+  std::string heatmap_run;
   ProgressCallback progress;        // phases are prefixed with the run's label; may be empty
   // Called with one line (no newline) after loading, after the reference and
   // after each run, e.g. "K=64: bake 1.234 s, RMSE 0.01234". May be empty.
@@ -93,21 +111,22 @@ struct SweepRun {
   double bake_seconds = 0;                     // wall time of the bake phase (fastest of the repeats)
   double bake_cpu_seconds = 0;                 // CPU time of the process over that bake, all threads
   uint64_t rays_traced = 0;                    // over every point
-  ErrorMetrics metrics;                        // on the subset; max_abs_index is a point (vertex) index
+  ErrorMetrics metrics;                        // on the subset; max_abs_index is a vertex, or an image texel (y * N + x)
   std::map<std::string, double> method_stats;  // CacheStats::as_map() for cache runs
 };
 
 struct SweepResult {
   std::string mesh_path;
   size_t vertices = 0, faces = 0, triangles = 0;  // after subdivision
-  size_t points = 0;                              // points baked (one per vertex)
+  size_t points = 0;                              // points baked: one per vertex, or per sample of a baked texel
+  size_t units = 0;                               // what is scored: vertices, or covered texels
   int subdivide_levels = 0;
   double diagonal = 0;      // bounding-box diagonal, world units
   double max_distance = 0;  // resolved, world units; +inf = unbounded
   int threads = 0, hardware_threads = 0;
   SweepOptions options;  // as given (progress cleared)
 
-  std::vector<uint32_t> subset;   // scored point indices, increasing
+  std::vector<uint32_t> subset;   // scored units (vertex, or covered texel in image order), increasing
   std::vector<float> reference;   // reference accessibility of subset[i]
   bool reference_cached = false;  // read from the cache, not baked in this run
   std::string reference_path;     // cache file; "" when caching is off or unavailable
@@ -119,19 +138,30 @@ struct SweepResult {
   double prepare_seconds() const { return load_seconds + subdivide_seconds + build_seconds; }
   double whole_seconds(const SweepRun& run) const { return prepare_seconds() + run.bake_seconds; }
 
+  // Lightmap sweeps only: the texel counts and the seconds of the layout,
+  // texel and inside steps (part of load and build); the image texel
+  // (y * N + x) of each subset entry; the rays of the inside test (build).
+  LightmapStats lightmap;
+  std::vector<uint32_t> scored_texels;
+  uint64_t inside_rays_traced = 0;
+  bool texels() const { return options.lightmap.texels > 0; }
+
+  std::vector<float> heatmap_values;  // options.heatmap_run's value of subset[i]; empty without it
+
   std::vector<SweepRun> runs;         // Monte Carlo runs by K, then cache runs in the given order
   std::vector<std::string> warnings;  // e.g. the reference cache could not be written
 };
 
-// Runs the sweep. Throws aobox::Error: usage for empty ray lists or values out
-// of range (rays 1..2^20, repeats 1..100), and what read_mesh, subdivide and
-// the bakers throw. A reference cache that cannot be read or written is a
+// Runs the sweep. Throws aobox::Error: usage for empty ray lists, values out
+// of range (rays 1..2^20, repeats 1..100, the lightmap options as `bake`) or
+// an unknown heatmap_run, and what read_mesh, subdivide, the lightmap layout
+// (a mesh without UVs and without unwrap) and the bakers throw. A reference cache that cannot be read or written is a
 // warning, never an error.
 SweepResult run_sweep(const SweepOptions& options);
 
 // The key description of a sweep's reference (everything it depends on):
 // aobox version, mesh content hash, subdivision, distance, reference rays and
-// seed, subset size and seed.
+// seed, subset size and seed, and for lightmaps the texel samples.
 std::string reference_key_description(const SweepOptions& options, uint64_t mesh_hash);
 
 // Speed-up at equal RMSE of one cache run against the Monte Carlo curve.

@@ -1,6 +1,7 @@
 // Adapter: nlohmann::json for the sweep's JSON file.
 #include <nlohmann/json.hpp>
 
+#include "metrics/error_metrics_json.h"
 #include "sweep/sweep_report.h"
 
 namespace aobox {
@@ -8,19 +9,39 @@ namespace aobox {
 namespace {
 nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
-nlohmann::json metrics_json(const ErrorMetrics& m) {
-  return {{"count", m.count},
-          {"non_finite", m.non_finite},
-          {"rmse", m.rmse},
-          {"mae", m.mae},
-          {"mean_signed", m.mean_signed},
-          {"p95_abs", m.p95_abs},
-          {"p99_abs", m.p99_abs},
-          {"max_abs", m.max_abs},
-          {"max_abs_point", m.max_abs_index},
-          {"threshold", m.threshold},
-          {"over_threshold", m.over_threshold},
-          {"over_threshold_fraction", m.over_threshold_fraction()}};
+// A run's metrics. The largest error is at max_abs_point: a vertex index,
+// or for lightmaps an image texel (y * N + x), also given as max_abs_texel
+// [x, y] as `aobox compare` gives it.
+nlohmann::json run_metrics_json(const SweepResult& r, const ErrorMetrics& m) {
+  nlohmann::json j = error_metrics_json(m);
+  j["max_abs_point"] = m.max_abs_index;
+  if (r.texels()) {
+    const size_t n = size_t(r.options.lightmap.texels);
+    j["max_abs_texel"] = {m.max_abs_index % n, m.max_abs_index / n};
+  }
+  return j;
+}
+
+// What the texel samples were and what their build cost (null for vertex sweeps).
+nlohmann::json lightmap_json(const SweepResult& r) {
+  if (!r.texels()) return nullptr;
+  const LightmapOptions& o = r.options.lightmap;
+  const LightmapStats& l = r.lightmap;
+  return {{"texels", o.texels},
+          {"supersample", o.supersample},
+          {"normals", to_string(o.normals)},
+          {"uv_set", o.uv_set},
+          {"unwrap", o.unwrap},
+          {"unwrap_charts", l.unwrap.charts},
+          {"covered_texels", l.texels.covered_texels},
+          {"inside_texels", l.texels.inside_texels},
+          {"overlapping_texels", l.texels.overlapping_texels},
+          {"charts", l.texels.charts},
+          {"samples", l.samples},
+          {"inside_rays", o.inside_rays},
+          {"inside_rays_traced", r.inside_rays_traced},
+          {"scored", r.subset.size() == r.units ? "every covered texel" : "a subset of the baked texels"},
+          {"seconds", {{"unwrap", l.seconds_unwrap}, {"texels", l.seconds_texels}, {"inside", l.seconds_inside}}}};
 }
 
 nlohmann::json cache_options_json(const CacheOptions& o) {
@@ -44,8 +65,10 @@ std::string sweep_json(const SweepResult& r) {
   nlohmann::json j;
   j["aobox_version"] = AOBOX_VERSION;
   j["mesh"] = {{"path", r.mesh_path},      {"vertices", r.vertices}, {"faces", r.faces},
-               {"triangles", r.triangles}, {"points", r.points},     {"subdivide", r.subdivide_levels},
-               {"diagonal", r.diagonal}};
+               {"triangles", r.triangles}, {"points", r.points},     {"units", r.units},
+               {"subdivide", r.subdivide_levels}, {"diagonal", r.diagonal}};
+  j["sample_points"] = r.texels() ? "texels" : "vertices";
+  j["lightmap"] = lightmap_json(r);
   nlohmann::json mc_rays = nlohmann::json::array();
   for (uint32_t k : o.mc_rays) mc_rays.push_back(k);
   j["options"] = {{"max_distance_world", number_or_null(r.max_distance)},
@@ -90,7 +113,7 @@ std::string sweep_json(const SweepResult& r) {
                         {"whole_seconds", r.whole_seconds(run)},
                         {"rays_traced", run.rays_traced},
                         {"rays_traced_per_point", r.points ? double(run.rays_traced) / double(r.points) : 0.0},
-                        {"metrics", metrics_json(run.metrics)},
+                        {"metrics", run_metrics_json(r, run.metrics)},
                         {"method_stats", run.method_stats}};
     if (run.method == "mc") {
       e["rays_per_point"] = run.rays_per_point;

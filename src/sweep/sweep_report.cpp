@@ -32,12 +32,18 @@ std::string distance_text(const SweepResult& r) {
   return fmt::format("distance {:.4g}", r.max_distance);
 }
 
+std::string subdivided_text(const SweepResult& r) {
+  return r.subdivide_levels > 0 ? fmt::format(", subdivided {} levels", r.subdivide_levels) : "";
+}
+
 // `paths`: name the cache file (not in published docs: it is a local path).
 std::string reference_text(const SweepResult& r, bool paths = true) {
+  const char* units = r.texels() ? "covered texels" : "points";
   std::string s = fmt::format("reference: Monte Carlo, {} rays per point on {}", r.options.reference_rays,
-                              r.subset.size() == r.points
-                                  ? fmt::format("all {} points", r.points)
-                                  : fmt::format("{} of {} points (seeded subset)", r.subset.size(), r.points));
+                              r.subset.size() == r.units
+                                  ? fmt::format("all {} {}", r.units, units)
+                                  : fmt::format("{} of {} {} (seeded subset{})", r.subset.size(), r.units, units,
+                                                r.texels() ? " of the baked texels" : ""));
   if (!paths)
     s += fmt::format(", baked in {:.2f} s on {} threads", r.reference_seconds, r.reference_threads);
   else if (r.reference_cached)
@@ -102,7 +108,9 @@ const std::vector<std::string>& sweep_csv_columns() {
                                                    "mc_bake_seconds_at_equal_rmse",
                                                    "mc_whole_seconds_at_equal_rmse",
                                                    "speedup_bake",
-                                                   "speedup_whole"};
+                                                   "speedup_whole",
+                                                   "points",
+                                                   "texels"};
   return columns;
 }
 
@@ -148,21 +156,36 @@ std::string sweep_csv(const SweepResult& r) {
     } else {
       f.insert(f.end(), 6, "");
     }
+    f.push_back(r.texels() ? "texels" : "vertices");
+    f.push_back(r.texels() ? std::to_string(r.options.lightmap.texels) : "");
     for (size_t c = 0; c < f.size(); ++c) out += (c ? "," : "") + f[c];
     out += "\n";
   }
   return out;
 }
 
+std::string sweep_points_text(const SweepResult& r) {
+  if (!r.texels())
+    return fmt::format("{} points ({} vertices, {} triangles{})", r.points, r.vertices, r.triangles,
+                       subdivided_text(r));
+  const int n = r.options.lightmap.texels;
+  return fmt::format("{} covered texels of a {} x {} lightmap ({} inside geometry, filled; {} samples baked; {} "
+                     "triangles{}{})",
+                     r.units, n, n, r.lightmap.texels.inside_texels, r.points, r.triangles, subdivided_text(r),
+                     r.options.lightmap.unwrap ? ", --unwrap" : "");
+}
+
 std::string sweep_text(const SweepResult& r) {
   std::string out;
-  out += fmt::format("aobox sweep: {}: {} points ({} vertices, {} triangles{}), {}, {} threads\n", r.mesh_path,
-                     r.points, r.vertices, r.triangles,
-                     r.subdivide_levels > 0 ? fmt::format(", subdivided {} levels", r.subdivide_levels) : "",
-                     distance_text(r), r.threads);
-  out += fmt::format("phases: load {:.3f} s{}, build {:.3f} s; whole process = load + build + bake\n", r.load_seconds,
+  out += fmt::format("aobox sweep: {}: {}, {}, {} threads\n", r.mesh_path, sweep_points_text(r), distance_text(r),
+                     r.threads);
+  out += fmt::format("phases: load {:.3f} s{}, build {:.3f} s{}; whole process = load + build + bake\n",
+                     r.load_seconds,
                      r.subdivide_levels > 0 ? fmt::format(", subdivide {:.3f} s", r.subdivide_seconds) : "",
-                     r.build_seconds);
+                     r.build_seconds,
+                     r.texels() ? fmt::format(" (texels {:.3f} s, inside test {:.3f} s)", r.lightmap.seconds_texels,
+                                              r.lightmap.seconds_inside)
+                                : "");
   out += reference_text(r) + "\n\n";
   size_t w = 9;  // the config column: "accurate" and a space at least
   for (const SweepRun& run : r.runs) w = std::max(w, run.label.size() + 1);
@@ -200,12 +223,14 @@ std::string sweep_text(const SweepResult& r) {
 
 std::string sweep_markdown(const SweepResult& r, const std::string& plot_link) {
   std::string out;
-  out += fmt::format(
-      "{} points ({} vertices, {} triangles{}), {}, {} threads. Load {:.3f} s{}, build {:.3f} s. {}.\n\n", r.points,
-      r.vertices, r.triangles, r.subdivide_levels > 0 ? fmt::format(", subdivided {} levels", r.subdivide_levels) : "",
-      distance_text(r), r.threads, r.load_seconds,
-      r.subdivide_levels > 0 ? fmt::format(", subdivide {:.3f} s", r.subdivide_seconds) : "", r.build_seconds,
-      "R" + reference_text(r, false).substr(1));
+  out += fmt::format("{}, {}, {} threads. Load {:.3f} s{}, build {:.3f} s{}. {}.\n\n", sweep_points_text(r),
+                     distance_text(r), r.threads, r.load_seconds,
+                     r.subdivide_levels > 0 ? fmt::format(", subdivide {:.3f} s", r.subdivide_seconds) : "",
+                     r.build_seconds,
+                     r.texels() ? fmt::format(" (texels {:.3f} s, inside test {:.3f} s)", r.lightmap.seconds_texels,
+                                              r.lightmap.seconds_inside)
+                                : "",
+                     "R" + reference_text(r, false).substr(1));
   out += fmt::format(
       "| method | config | bake s | whole s | rays/pt | RMSE | MAE | mean err | p95 \\|e\\| | p99 \\|e\\| | max "
       "\\|e\\| "

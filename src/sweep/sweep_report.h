@@ -32,6 +32,12 @@ std::string sweep_json(const SweepResult& result);
 // plotted values, so the picture can be checked against the CSV.
 std::string sweep_svg(const SweepResult& result);
 
+// What was baked and scored, for the headings of the text, Markdown and SVG:
+// "1839 points (1839 vertices, 3674 triangles)", or for a lightmap
+// "97126 covered texels of a 1024 x 1024 lightmap (6715 inside geometry,
+// filled; 90411 samples baked; 272 triangles)".
+std::string sweep_points_text(const SweepResult& result);
+
 // The table and the speed-ups at equal RMSE for a terminal.
 std::string sweep_text(const SweepResult& result);
 

@@ -157,9 +157,13 @@ std::string sweep_svg(const SweepResult& r) {
       "time</text>\n",
       width / 2, esc(name + (r.subdivide_levels > 0 ? fmt::format(" subdivided {}x", r.subdivide_levels) : "")));
   svg += fmt::format(
-      "<text x=\"{:.0f}\" y=\"40\" text-anchor=\"middle\" fill=\"#444444\">{} points, {} threads, reference {} rays "
-      "per point on {} points; aobox {}</text>\n",
-      width / 2, r.points, r.threads, r.options.reference_rays, r.subset.size(), AOBOX_VERSION);
+      "<text x=\"{:.0f}\" y=\"40\" text-anchor=\"middle\" fill=\"#444444\">{}, {} threads, reference {} rays "
+      "per point on {} {}; aobox {}</text>\n",
+      width / 2,
+      esc(r.texels() ? fmt::format("{} covered texels ({} x {} lightmap)", r.units, r.options.lightmap.texels,
+                                   r.options.lightmap.texels)
+                     : fmt::format("{} points", r.points)),
+      r.threads, r.options.reference_rays, r.subset.size(), r.texels() ? "texels" : "points", AOBOX_VERSION);
 
   const char* panel_names[2] = {"bake", "whole"};
   const char* x_titles[2] = {"bake phase, seconds (wall)", "whole process (load + build + bake), seconds (wall)"};

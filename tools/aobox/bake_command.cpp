@@ -46,6 +46,26 @@ void print_cache_stats(const std::map<std::string, double>& m) {
 }
 }  // namespace
 
+void TexelCliArgs::resolve(LightmapOptions& options) const {
+  options.normals = normals == "face" ? TexelNormals::face : TexelNormals::smooth;
+}
+
+void add_texel_options(CLI::App& cmd, LightmapOptions& options, TexelCliArgs& args) {
+  cmd.add_option("--texels", options.texels,
+                 "Lightmap of N x N texels from the mesh's UVs instead of per-vertex values")
+      ->check(CLI::Range(1, 16384));
+  cmd.add_option("--supersample", options.supersample, "Lightmap: S x S samples per texel, averaged")
+      ->check(CLI::Range(1, 8))
+      ->capture_default_str();
+  cmd.add_option("--normals", args.normals, "Lightmap: smooth (interpolated) or face normals")
+      ->check(CLI::IsMember({"smooth", "face"}))
+      ->capture_default_str();
+  cmd.add_option("--uv-set", options.uv_set, "Lightmap: UV set to use (the formats read carry one: 0)")
+      ->capture_default_str();
+  cmd.add_flag("--unwrap", options.unwrap,
+               "Lightmap: make a new UV layout (`bake` writes it beside the lightmap as OUT_unwrapped.obj)");
+}
+
 bool want_progress(const CommonFlags& common) { return !common.quiet && ::isatty(STDERR_FILENO); }
 
 void add_bake_command(CLI::App& app, const CommonFlags& common, Runners& runners) {
@@ -59,7 +79,7 @@ void add_bake_command(CLI::App& app, const CommonFlags& common, Runners& runners
     float box_size = 0;     // 0 = the preset's
     int buffer_res = 0;     // 0 = the preset's
     std::string padding = "16";
-    std::string normals = "smooth";
+    TexelCliArgs texel;
     bool srgb = false;
   };
   auto args = std::make_shared<Args>();
@@ -100,9 +120,7 @@ void add_bake_command(CLI::App& app, const CommonFlags& common, Runners& runners
                   "Cache: occlusion buffer cells per cube face edge (2..16; overrides the preset)")
       ->check(CLI::Range(2, 16));
   // Lightmap mode (docs/lightmaps.md).
-  cmd->add_option("--texels", args->job.lightmap.texels,
-                  "Bake a lightmap of N x N texels from the mesh's UVs instead of per-vertex values")
-      ->check(CLI::Range(1, 16384));
+  add_texel_options(*cmd, args->job.lightmap, args->texel);
   cmd->add_option("--padding", args->padding, "Lightmap: texels of dilation around charts, or 'inf' to fill all")
       ->capture_default_str();
   cmd->add_flag("--half", args->job.lightmap.half, "Lightmap EXR: store Y as half float");
@@ -112,16 +130,6 @@ void add_bake_command(CLI::App& app, const CommonFlags& common, Runners& runners
       ->check(CLI::IsMember({8, 16}))
       ->capture_default_str();
   cmd->add_flag("--srgb", args->srgb, "Lightmap PNG: sRGB-encoded values (default linear)");
-  cmd->add_option("--supersample", args->job.lightmap.supersample, "Lightmap: S x S samples per texel, averaged")
-      ->check(CLI::Range(1, 8))
-      ->capture_default_str();
-  cmd->add_option("--normals", args->normals, "Lightmap: smooth (interpolated) or face normals")
-      ->check(CLI::IsMember({"smooth", "face"}))
-      ->capture_default_str();
-  cmd->add_option("--uv-set", args->job.lightmap.uv_set, "Lightmap: UV set to use (the formats read carry one: 0)")
-      ->capture_default_str();
-  cmd->add_flag("--unwrap", args->job.lightmap.unwrap,
-                "Lightmap: make a new UV layout and write it beside the lightmap as OUT_unwrapped.obj");
 
   runners.push_back([cmd, args, &common]() -> int {
     if (!*cmd) return -1;
@@ -133,7 +141,7 @@ void add_bake_command(CLI::App& app, const CommonFlags& common, Runners& runners
     if (args->box_size > 0) job.cache.box_size = args->box_size;
     if (args->buffer_res > 0) job.cache.buffer_resolution = args->buffer_res;
     job.lightmap.padding = parse_padding(args->padding);
-    job.lightmap.normals = args->normals == "face" ? TexelNormals::face : TexelNormals::smooth;
+    args->texel.resolve(job.lightmap);
     job.lightmap.srgb = args->srgb;
     if (want_progress(common)) job.progress = make_terminal_progress_bar();
     BakeSummary s = run_bake(job);

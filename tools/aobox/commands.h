@@ -11,6 +11,9 @@
 namespace CLI {
 class App;
 }
+namespace aobox {
+struct LightmapOptions;
+}
 
 namespace aobox::cli {
 
@@ -39,6 +42,15 @@ struct SubdivisionCliArgs {
 void add_subdivision_options(CLI::App& cmd, SubdivisionCliArgs& args);
 // Per-level counts, time and memory on stderr (-v).
 void print_subdivision_stats(const std::string& input, const SubdivisionStats& stats);
+
+// --texels, --supersample, --normals, --uv-set and --unwrap: what makes a
+// lightmap's texel samples, shared by `bake` and `sweep` (bake_command.cpp).
+// The options bind to `options`; resolve() sets what needs parsing.
+struct TexelCliArgs {
+  std::string normals = "smooth";
+  void resolve(LightmapOptions& options) const;
+};
+void add_texel_options(CLI::App& cmd, LightmapOptions& options, TexelCliArgs& args);
 
 // Progress bar on stderr when it is a terminal and --quiet is not set.
 bool want_progress(const CommonFlags& common);

@@ -13,8 +13,10 @@
 #include "mesh/mesh_io.h"
 #include "metrics/baked_values.h"
 #include "metrics/error_metrics.h"
+#include "metrics/error_metrics_json.h"
 #include "output/atomic_file.h"
 #include "output/colour_ramp.h"
+#include "output/heatmap_image.h"
 #include "output/image_png.h"
 #include "output/lightmap.h"
 #include "output/mesh_writer.h"
@@ -54,22 +56,16 @@ int compare_lightmaps(const std::string& ref_path, const std::string& test_path,
   ErrorMetricOptions options;
   options.threshold = threshold;
   ErrorMetrics m = compute_error_metrics(a.map.value.data(), b.map.value.data(), n, mask.data(), options);
-  if (!heatmap.empty()) {
-    RgbImage img(a.map.width, a.map.height);
-    for (size_t i = 0; i < n; ++i) {
-      Rgb8 c = mask[i] ? error_ramp_colour(double(b.map.value[i]) - double(a.map.value[i]), scale) : Rgb8{0, 0, 0};
-      std::copy(c.begin(), c.end(), img.rgb.begin() + long(3 * i));
-    }
-    write_png(heatmap, img);
-  }
+  if (!heatmap.empty())
+    write_png(heatmap, lightmap_heatmap(a.map.width, a.map.height, a.map.value.data(), b.map.value.data(),
+                                        mask.data(), scale));
   if (format == "json") {
-    nlohmann::json j = {{"reference", ref_path}, {"test", test_path}, {"width", a.map.width},
-                        {"height", a.map.height}, {"count", m.count}, {"non_finite", m.non_finite},
-                        {"rmse", m.rmse}, {"mae", m.mae}, {"mean_signed", m.mean_signed},
-                        {"p95_abs", m.p95_abs}, {"p99_abs", m.p99_abs}, {"max_abs", m.max_abs},
-                        {"max_abs_texel", {m.max_abs_index % size_t(a.map.width), m.max_abs_index / size_t(a.map.width)}},
-                        {"threshold", m.threshold}, {"over_threshold", m.over_threshold},
-                        {"over_threshold_fraction", m.over_threshold_fraction()}};
+    nlohmann::json j = error_metrics_json(m);
+    j.update({{"reference", ref_path},
+              {"test", test_path},
+              {"width", a.map.width},
+              {"height", a.map.height},
+              {"max_abs_texel", {m.max_abs_index % size_t(a.map.width), m.max_abs_index / size_t(a.map.width)}}});
     j["heatmap"] = heatmap.empty() ? nlohmann::json(nullptr)
                                    : nlohmann::json({{"path", heatmap}, {"scale", scale}, {"ramp", "ColorBrewer RdYlBu reversed"}});
     fmt::print("{}\n", j.dump(2));
@@ -160,22 +156,12 @@ void add_compare_command(CLI::App& app, const CommonFlags& common, Runners& runn
     }
 
     if (args->format == "json") {
-      nlohmann::json j = {{"reference", args->reference},
-                          {"test", args->test},
-                          {"vertices", reference.mesh.vertex_count()},
-                          {"count", m.count},
-                          {"non_finite", m.non_finite},
-                          {"rmse", m.rmse},
-                          {"mae", m.mae},
-                          {"mean_signed", m.mean_signed},
-                          {"p95_abs", m.p95_abs},
-                          {"p99_abs", m.p99_abs},
-                          {"max_abs", m.max_abs},
-                          {"max_abs_vertex", m.max_abs_index},
-                          {"threshold", m.threshold},
-                          {"over_threshold", m.over_threshold},
-                          {"over_threshold_fraction", m.over_threshold_fraction()},
-                          {"max_position_difference", moved}};
+      nlohmann::json j = error_metrics_json(m);
+      j.update({{"reference", args->reference},
+                {"test", args->test},
+                {"vertices", reference.mesh.vertex_count()},
+                {"max_abs_vertex", m.max_abs_index},
+                {"max_position_difference", moved}});
       if (!args->heatmap.empty())
         j["heatmap"] = {{"path", args->heatmap}, {"scale", scale}, {"ramp", "ColorBrewer RdYlBu reversed"}};
       else

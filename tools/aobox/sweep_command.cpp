@@ -1,7 +1,10 @@
 // `aobox sweep MESH`: error against run time of the Monte Carlo baker over
 // its ray counts and of the cache over its presets and parameters, against a
-// cached high-ray reference; writes OUT.csv, OUT.json and OUT.svg.
+// cached high-ray reference; writes OUT.csv, OUT.json and OUT.svg. With
+// --texels the points are a lightmap's texel samples, as `bake --texels`
+// bakes them, and --heatmap draws one run's error per texel as a PNG.
 #include <fmt/core.h>
+#include <fmt/format.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -10,7 +13,9 @@
 #include "bake/bake_job.h"
 #include "commands.h"
 #include "core/error.h"
+#include "mesh/mesh_io.h"
 #include "output/atomic_file.h"
+#include "output/heatmap_image.h"
 #include "sweep/sweep.h"
 #include "sweep/sweep_report.h"
 
@@ -24,6 +29,18 @@ std::string default_prefix(const std::string& mesh) {
   size_t dot = name.find_last_of('.');
   if (dot != std::string::npos && dot > 0) name.resize(dot);
   return name + "_sweep";
+}
+// The heatmap run's error on the scored texels (sweep --heatmap).
+RgbImage sweep_heatmap(const SweepResult& r, double scale) {
+  const int n = r.options.lightmap.texels;
+  std::vector<float> reference(size_t(n) * size_t(n), 0.0f), test = reference;
+  std::vector<uint8_t> scored(reference.size(), 0);
+  for (size_t i = 0; i < r.scored_texels.size(); ++i) {
+    reference[r.scored_texels[i]] = r.reference[i];
+    test[r.scored_texels[i]] = r.heatmap_values[i];
+    scored[r.scored_texels[i]] = 1;
+  }
+  return lightmap_heatmap(n, n, reference.data(), test.data(), scored.data(), scale);
 }
 }  // namespace
 
@@ -40,6 +57,10 @@ void add_sweep_command(CLI::App& app, const CommonFlags& common, Runners& runner
     bool no_cache = false;
     std::string format = "text";
     std::string plot_link;
+    TexelCliArgs texel;
+    std::string heatmap;
+    std::string heatmap_run = "default";  // the default preset
+    double heatmap_scale = 0;  // 0 = the threshold, as `compare`
   };
   auto args = std::make_shared<Args>();
   SweepOptions& o = args->options;
@@ -54,6 +75,14 @@ void add_sweep_command(CLI::App& app, const CommonFlags& common, Runners& runner
   add_subdivision_options(*cmd, args->subdivision);
   cmd->add_option("--distance", args->distance,
                   "Maximum occluder distance: world units, or a percentage of the bounding-box diagonal (5%)");
+  add_texel_options(*cmd, o.lightmap, args->texel);
+  cmd->add_option("--heatmap", args->heatmap,
+                  "With --texels: write the error of one run (--heatmap-run) per scored texel as a PNG "
+                  "(|error| 0 blue .. red at --heatmap-scale, black where not scored; --subset 0 scores all)");
+  cmd->add_option("--heatmap-run", args->heatmap_run, "The run --heatmap shows (a label: default, fast, K=32, ...)")
+      ->capture_default_str();
+  cmd->add_option("--heatmap-scale", args->heatmap_scale, "|error| shown as full red (default: the threshold)")
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--ref-rays", o.reference_rays, "Rays per point of the Monte Carlo reference")
       ->check(CLI::Range(1u, 1u << 20))
       ->capture_default_str();
@@ -103,9 +132,23 @@ void add_sweep_command(CLI::App& app, const CommonFlags& common, Runners& runner
     o.cache_configs.clear();
     for (const std::string& spec : args->cache_specs) o.cache_configs.push_back(parse_sweep_cache_config(spec));
     if (args->cache_specs.empty()) o.cache_configs = default_sweep_cache_configs(!args->quick);
+    args->texel.resolve(o.lightmap);
+    const double heatmap_scale = args->heatmap_scale > 0 ? args->heatmap_scale : o.metrics.threshold;
+    if (!args->heatmap.empty()) {
+      if (o.lightmap.texels == 0)
+        throw Error(ErrorCode::usage, "--heatmap draws a lightmap's error: it needs --texels N");
+      if (file_suffix(args->heatmap) != "png")
+        throw file_error(ErrorCode::usage, args->heatmap, "the heatmap of a lightmap sweep is written as a .png image");
+      if (!(heatmap_scale > 0)) throw Error(ErrorCode::usage, "--heatmap needs --heatmap-scale > 0 when --threshold is 0");
+      o.heatmap_run = args->heatmap_run;
+    } else if (cmd->count("--heatmap-run")) {
+      throw Error(ErrorCode::usage, "--heatmap-run chooses the run --heatmap draws: give --heatmap OUT.png too");
+    }
     std::string prefix = args->prefix.empty() ? default_prefix(o.mesh_path) : args->prefix;
     const std::string csv = prefix + ".csv", json = prefix + ".json", svg = prefix + ".svg";
-    for (const std::string& out : {csv, json, svg}) {
+    std::vector<std::string> outputs = {csv, json, svg};
+    if (!args->heatmap.empty()) outputs.push_back(args->heatmap);
+    for (const std::string& out : outputs) {
       ensure_writable_target(out);
       ensure_not_same_file(o.mesh_path, out);
     }
@@ -119,13 +162,14 @@ void add_sweep_command(CLI::App& app, const CommonFlags& common, Runners& runner
     write_text_file(csv, sweep_csv(result));
     write_text_file(json, json_text);
     write_text_file(svg, sweep_svg(result));
+    if (!args->heatmap.empty()) write_png(args->heatmap, sweep_heatmap(result, heatmap_scale));
 
     if (args->format == "json")
       fmt::print("{}", json_text);
     else if (args->format == "markdown")
       fmt::print("{}", sweep_markdown(result, args->plot_link.empty() ? svg : args->plot_link));
     else
-      fmt::print("{}wrote {}, {}, {}\n", sweep_text(result), csv, json, svg);
+      fmt::print("{}wrote {}\n", sweep_text(result), fmt::join(outputs, ", "));
     if (!common.quiet && args->format != "text")
       for (const std::string& w : result.warnings) fmt::print(stderr, "aobox warning: {}\n", w);
     return 0;
