@@ -2,7 +2,9 @@
 // answers, the reference cache (round trip, keys, corrupt files), the sweep's
 // scores against an independent bake and metric computation, and the real
 // binary on the bunny: CSV, JSON and SVG well formed and agreeing, the
-// reference read back from the cache on a rerun, bad input refused.
+// reference read back from the cache on a rerun, bad input refused. Lightmap
+// sweeps (--texels): exact on an open plane, equal to `aobox compare` of the
+// baked lightmaps, subsets of baked texels, bad input refused as `bake` does.
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -18,6 +20,7 @@
 #include "core/error.h"
 #include "mesh/mesh_check.h"
 #include "mesh/mesh_io.h"
+#include "output/mesh_writer.h"
 #include "metrics/error_metrics.h"
 #include "points/sample_points.h"
 #include "reference/monte_carlo.h"
@@ -38,6 +41,31 @@ using aobox::test::slurp;
 bool exists(const std::string& path) { return aobox::test::file_exists(path); }
 
 const std::string kBunny = std::string(AOBOX_MESHES) + "/bunny.obj";
+
+// `mesh` as an OBJ with its UVs, for lightmap sweeps.
+std::string write_uv_mesh(const std::string& dir, const std::string& name, const aobox::Mesh& mesh) {
+  std::string path = dir + "/" + name;
+  aobox::write_mesh(path, mesh, aobox::vertex_normals(mesh));
+  return path;
+}
+
+// A floor 2 x 2 with its own UV chart and a closed box without UVs standing
+// on its middle, as in Lightmap.InsideGeometryTexelsAreMarkedAndFilled: the
+// floor texels under the box are inside geometry (filled, not baked).
+aobox::Mesh floor_under_box() {
+  aobox::Mesh m = aobox::test::uv_plane(8);
+  for (aobox::Vec3d& p : m.positions) p = p * 2.0;
+  aobox::Mesh cube = aobox::test::box({0.75, 0.75, -0.25}, {1.25, 1.25, 0.25});
+  uint32_t base = uint32_t(m.vertex_count());
+  m.positions.insert(m.positions.end(), cube.positions.begin(), cube.positions.end());
+  for (size_t f = 0; f < cube.face_count(); ++f) {
+    std::vector<uint32_t> face;
+    for (uint32_t c = cube.face_offsets[f]; c < cube.face_offsets[f + 1]; ++c) face.push_back(base + cube.face_vertices[c]);
+    m.add_face(face);
+  }
+  m.corner_texcoord.resize(m.corner_count(), -1);  // the box only occludes
+  return m;
+}
 
 // --- speed-up at equal RMSE ----------------------------------------------------
 
@@ -335,6 +363,105 @@ TEST(Sweep, RefusesEmptyAndOutOfRangeOptions) {
   EXPECT_THROW(aobox::run_sweep(o), aobox::Error);
 }
 
+// --- lightmap sweeps -----------------------------------------------------------
+
+TEST(SweepLightmap, OpenPlaneScoresEveryCoveredTexelAtRmseZero) {
+  // Nothing occludes a plane: every bake of every texel is exactly 1.
+  std::string dir = aobox::test::temp_dir("sweep-plane");
+  aobox::SweepOptions o;
+  o.mesh_path = write_uv_mesh(dir, "plane.obj", aobox::test::uv_plane(4));
+  o.lightmap.texels = 32;
+  o.subset_size = 0;
+  o.reference_rays = 64;
+  o.mc_rays = {8, 32};
+  o.cache_configs = aobox::default_sweep_cache_configs(false);
+  o.use_reference_cache = false;
+  o.threads = 2;
+  for (int supersample : {1, 2}) {
+    o.lightmap.supersample = supersample;
+    aobox::SweepResult r = aobox::run_sweep(o);
+    EXPECT_TRUE(r.texels());
+    EXPECT_EQ(r.units, 32u * 32u);  // the linear UV map covers every texel
+    EXPECT_EQ(r.units, r.lightmap.texels.covered_texels);
+    EXPECT_EQ(r.lightmap.texels.inside_texels, 0u);
+    EXPECT_EQ(r.points, r.units * size_t(supersample * supersample));
+    EXPECT_EQ(r.subset.size(), r.units);
+    ASSERT_EQ(r.runs.size(), 5u);
+    std::vector<std::string> labels;
+    for (const aobox::SweepRun& run : r.runs) {
+      labels.push_back(run.method + " " + run.label);
+      const aobox::ErrorMetrics& m = run.metrics;
+      EXPECT_EQ(m.count, r.units) << run.label;
+      EXPECT_EQ(m.non_finite, 0u) << run.label;
+      EXPECT_EQ(m.rmse, 0.0) << run.label;
+      EXPECT_EQ(m.max_abs, 0.0) << run.label;
+      EXPECT_EQ(m.mean_signed, 0.0) << run.label;
+      EXPECT_TRUE(std::isfinite(run.bake_seconds) && run.bake_seconds > 0) << run.label;
+      EXPECT_GT(run.rays_traced, 0u) << run.label;
+    }
+    EXPECT_EQ(labels, (std::vector<std::string>{"mc K=8", "mc K=32", "cache fast", "cache default", "cache accurate"}));
+    for (float v : r.reference) ASSERT_EQ(v, 1.0f);
+  }
+}
+
+TEST(SweepLightmap, SubsetIsOfBakedTexelsAndTheReferenceIsCachedPerLayout) {
+  std::string dir = aobox::test::temp_dir("sweep-subset");
+  aobox::SweepOptions o;
+  o.mesh_path = write_uv_mesh(dir, "floor.obj", floor_under_box());
+  o.lightmap.texels = 32;
+  o.distance = aobox::parse_distance("0.5");
+  o.reference_rays = 128;
+  o.mc_rays = {16};
+  o.cache_configs = {};
+  o.cache_dir = dir + "/cache";
+  o.threads = 2;
+  o.subset_size = 0;
+  aobox::SweepResult all = aobox::run_sweep(o);
+  ASSERT_GT(all.lightmap.texels.inside_texels, 0u) << "the scene must have texels inside the box";
+  EXPECT_EQ(all.runs[0].metrics.count, all.units) << "every covered texel, filled ones too";
+  o.subset_size = 100;
+  aobox::SweepResult some = aobox::run_sweep(o);
+  ASSERT_EQ(some.subset.size(), 100u);
+  EXPECT_EQ(some.runs[0].metrics.count, 100u);
+  EXPECT_FALSE(some.reference_cached);
+
+  // The same texel samples the sweep bakes, made independently: no scored
+  // texel is one the inside test marked, and the subset's reference is the
+  // full one's at those texels (a texel is the mean of its samples either way).
+  aobox::Mesh mesh = aobox::read_mesh(o.mesh_path);
+  aobox::LightmapStats stats;
+  aobox::LightmapSamples samples = aobox::build_lightmap_samples(mesh, aobox::vertex_normals(mesh), o.lightmap, stats);
+  ASSERT_EQ(samples.texels.texels.size(), all.units);
+  for (size_t i = 0; i < some.subset.size(); ++i) {
+    uint32_t g = some.subset[i];
+    EXPECT_EQ(samples.inside[g], 0) << "texel " << g;
+    EXPECT_EQ(some.scored_texels[i], samples.texels.texels[g]);
+    EXPECT_EQ(some.reference[i], all.reference[g]) << "texel " << g;
+  }
+
+  // Rerun: read from the cache; another resolution or supersampling is
+  // another reference.
+  EXPECT_TRUE(aobox::run_sweep(o).reference_cached);
+  o.lightmap.supersample = 2;
+  EXPECT_FALSE(aobox::run_sweep(o).reference_cached);
+  o.lightmap.supersample = 1;
+  o.lightmap.texels = 16;
+  EXPECT_FALSE(aobox::run_sweep(o).reference_cached);
+  aobox::SweepOptions vertex = o;
+  vertex.lightmap.texels = 0;
+  EXPECT_NE(aobox::reference_key_description(vertex, 1), aobox::reference_key_description(o, 1));
+  aobox::SweepOptions unwrapped = o;
+  unwrapped.lightmap.unwrap = true;
+  EXPECT_NE(aobox::reference_key_description(unwrapped, 1), aobox::reference_key_description(o, 1));
+
+  // A heatmap run keeps its scored values; an unknown label is refused first.
+  o.heatmap_run = "K=16";
+  aobox::SweepResult kept = aobox::run_sweep(o);
+  ASSERT_EQ(kept.heatmap_values.size(), kept.subset.size());
+  o.heatmap_run = "default";  // no cache run in this sweep
+  EXPECT_THROW(aobox::run_sweep(o), aobox::Error);
+}
+
 // --- the real binary -----------------------------------------------------------
 
 using aobox::test::CliRun;
@@ -613,5 +740,100 @@ TEST_F(SweepCli, BadInputFailsWithItsExitCodeAndWritesNothing) {
   EXPECT_EQ(run("sweep " + kBunny + " -o " + dir + "/nofolder/x").exit_code, 2);
   EXPECT_FALSE(exists(dir + "/x.csv"));
 }
+
+TEST_F(SweepCli, LightmapScoresAndHeatmapEqualCompareOfTheBakedLightmaps) {
+  // --subset 0: every covered texel, filled ones included, so the sweep's
+  // numbers are those of `aobox compare` on the lightmaps `aobox bake` writes
+  // with the same rays and seeds.
+  std::string mesh = write_uv_mesh(dir, "floor.obj", floor_under_box());
+  const std::string lightmap = " --texels 32 --distance 0.5 --threads 2";
+  CliRun r = run("sweep " + mesh + lightmap + " -o " + dir + "/lm --mc-rays 8,32 --cache quality=fast --cache quality=default"
+                 " --ref-rays 256 --subset 0 --heatmap-run quality=default --heatmap " + dir +
+                 "/heat.png --format json --cache-dir " + cache);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["sample_points"], "texels");
+  EXPECT_EQ(j["lightmap"]["texels"], 32);
+  const size_t covered = j["lightmap"]["covered_texels"].get<size_t>();
+  EXPECT_GT(j["lightmap"]["inside_texels"].get<size_t>(), 0u);
+  EXPECT_EQ(j["mesh"]["units"], covered);
+  EXPECT_EQ(j["lightmap"]["samples"], j["mesh"]["points"]);
+  ASSERT_EQ(j["runs"].size(), 4u);
+
+  const std::string seed = std::to_string(aobox::SweepOptions().reference_seed);
+  auto bake = [&](const std::string& name, const std::string& how) {
+    CliRun b = run("bake " + mesh + lightmap + " --coverage -o " + dir + "/" + name + ".exr " + how);
+    EXPECT_EQ(b.exit_code, 0) << b.err;
+    return dir + "/" + name + ".exr";
+  };
+  std::string ref = bake("ref", "--rays 256 --seed " + seed);
+  std::vector<std::string> runs = {bake("k8", "--rays 8"), bake("k32", "--rays 32"),
+                                   bake("fast", "--method cache --quality fast"),
+                                   bake("default", "--method cache --quality default")};
+  for (size_t i = 0; i < runs.size(); ++i) {
+    std::string more = i == 3 ? "--heatmap " + dir + "/compare_heat.png" : "";
+    CliRun compared = run("compare " + ref + " " + runs[i] + " --format json " + more);
+    ASSERT_EQ(compared.exit_code, 0) << compared.err;
+    nlohmann::json c = nlohmann::json::parse(compared.out);
+    const nlohmann::json& m = j["runs"][i]["metrics"];
+    std::string what = j["runs"][i]["label"].get<std::string>();
+    EXPECT_EQ(c["count"], covered) << what;
+    for (const char* key : {"count", "rmse", "mae", "mean_signed", "p95_abs", "p99_abs", "max_abs", "max_abs_texel",
+                            "over_threshold", "over_threshold_fraction"})
+      EXPECT_EQ(m[key], c[key]) << what << " " << key;
+    EXPECT_TRUE(std::isfinite(m["rmse"].get<double>()) && m["rmse"].get<double>() > 0) << what;
+  }
+  EXPECT_EQ(slurp(dir + "/heat.png"), slurp(dir + "/compare_heat.png")) << "the same heatmap image";
+
+  // The CSV says what the points were.
+  std::vector<std::vector<std::string>> csv = read_csv(slurp(dir + "/lm.csv"));
+  ASSERT_EQ(csv.size(), 5u);
+  std::map<std::string, size_t> col;
+  for (size_t c = 0; c < csv[0].size(); ++c) col[csv[0][c]] = c;
+  for (size_t i = 1; i < csv.size(); ++i) {
+    EXPECT_EQ(csv[i][col["points"]], "texels");
+    EXPECT_EQ(csv[i][col["texels"]], "32");
+  }
+  EXPECT_EQ(xml_problem(slurp(dir + "/lm.svg")), "");
+}
+
+TEST_F(SweepCli, LightmapBadInputFailsAsBakeDoesAndWritesNothing) {
+  std::string mesh = dir + "/box.obj";
+  aobox::test::write_obj(mesh, aobox::test::box({0, 0, 0}, {1, 1, 1}));  // no UVs
+  CliRun bake = run("bake " + mesh + " --texels 16 -o " + dir + "/box.exr");
+  CliRun sweep = run("sweep " + mesh + " --texels 16 --quick -o " + dir + "/x --cache-dir " + cache);
+  EXPECT_EQ(bake.exit_code, 3) << bake.err;
+  EXPECT_EQ(sweep.exit_code, 3) << sweep.err;
+  EXPECT_EQ(sweep.err, bake.err);
+  EXPECT_EQ(std::count(sweep.err.begin(), sweep.err.end(), '\n'), 1) << sweep.err;
+  EXPECT_NE(sweep.err.find("--unwrap"), std::string::npos) << sweep.err;
+  EXPECT_EQ(sweep.out, "");
+  auto nothing_written = [&] {
+    return !exists(dir + "/x.csv") && !exists(dir + "/x.json") && !exists(dir + "/x.svg") && !exists(dir + "/x.png");
+  };
+  EXPECT_TRUE(nothing_written());
+  // Usage errors, before anything is baked or written: the one error line
+  // and the usage hint every usage error ends with (README, exit codes).
+  for (const std::string& args : {std::string("--texels 0"), std::string("--texels 16 --uv-set 1"),
+                                  std::string("--heatmap " + dir + "/x.png"),  // no --texels
+                                  std::string("--texels 16 --unwrap --heatmap " + dir + "/x.ply"),
+                                  std::string("--texels 16 --unwrap --heatmap-run default"),
+                                  std::string("--texels 16 --unwrap --heatmap " + dir + "/x.png --heatmap-run nosuch")}) {
+    CliRun bad = run("sweep " + mesh + " --quick -o " + dir + "/x --cache-dir " + cache + " " + args);
+    EXPECT_EQ(bad.exit_code, 1) << args << ": " << bad.err;
+    EXPECT_EQ(bad.err.rfind("aobox error: ", 0), 0u) << args << ": " << bad.err;
+    EXPECT_EQ(std::count(bad.err.begin(), bad.err.end(), '\n'), 2) << args << ": " << bad.err;
+    EXPECT_NE(bad.err.find("\nSee 'aobox --help'.\n"), std::string::npos) << args << ": " << bad.err;
+    EXPECT_TRUE(nothing_written()) << args;
+  }
+  // With --unwrap the same mesh sweeps.
+  CliRun unwrapped = run("sweep " + mesh + " --texels 16 --unwrap --quick --ref-rays 256 --subset 0 --threads 2 -o " +
+                         dir + "/u --format json --cache-dir " + cache);
+  ASSERT_EQ(unwrapped.exit_code, 0) << unwrapped.err;
+  nlohmann::json j = nlohmann::json::parse(unwrapped.out);
+  EXPECT_EQ(j["lightmap"]["unwrap"], true);
+  EXPECT_EQ(j["lightmap"]["unwrap_charts"], 6);
+}
+
 
 }  // namespace
