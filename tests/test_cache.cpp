@@ -135,18 +135,30 @@ TEST(BoxVisibility, ManyTrianglesMatchBruteForce) {
   std::vector<Vec3f> pos;
   for (auto& p : m.positions) pos.push_back(Vec3f(p));
   TriangleBvh bvh(pos, t.triangles);
+  int found[2] = {0, 0}, empty[2] = {0, 0};
   for (int q = 0; q < 200; ++q) {
     Vec3f c{float(std::sin(q * 1.3)), float(std::cos(q * 0.7)), 0.0f};
     Box3f box{c - Vec3f(0.2f, 0.2f, 0.2f), c + Vec3f(0.2f, 0.2f, 0.2f)};
     Vec3f n = normalize_or_zero(Vec3f(float(std::sin(q)), 0.3f, 1.0f));
-    bool brute = false;
-    for (auto& tri : t.triangles) {
-      const std::vector<std::array<uint32_t, 3>> single = {tri};
-      TriangleBvh one(pos, single);
-      brute |= one.any_in_box_front(box, c, n, 0.01f);
+    float tolerance = q % 2 ? 0.01f : 0.1f;
+    // Also with only surfaces facing away from n by some margin counted,
+    // which lets the BVH skip whole nodes by their normal bounds.
+    for (float max_facing : {2.0f, 0.97f, 0.9f}) {
+      bool brute = false;
+      for (auto& tri : t.triangles) {
+        const std::vector<std::array<uint32_t, 3>> single = {tri};
+        TriangleBvh one(pos, single);
+        brute |= one.any_in_box_front(box, c, n, tolerance, max_facing);
+      }
+      EXPECT_EQ(bvh.any_in_box_front(box, c, n, tolerance, max_facing), brute) << q << " " << max_facing;
+      ++(brute ? found[max_facing < 1.0f] : empty[max_facing < 1.0f]);
     }
-    EXPECT_EQ(bvh.any_in_box_front(box, c, n, 0.01f), brute) << q;
   }
+  // Both answers occur, with and without the facing rule.
+  EXPECT_GT(found[0], 10);
+  EXPECT_GT(empty[0], 10);
+  EXPECT_GT(found[1], 10);
+  EXPECT_GT(empty[1], 10);
 }
 
 TEST(Cache, PlaneIsOpenAndBelowHorizonStaysUntraced) {

@@ -48,8 +48,6 @@ constexpr float kShareMaxOneSided = 0.5f;
 // differ from the records' (about 2.5 standard deviations of 16 probes at 0.5).
 constexpr uint32_t kShareProbes = 16;
 constexpr float kShareProbeTolerance = 0.3f;
-// Below this far-field accessibility the near factor A / A_far is meaningless.
-constexpr float kMinFarForFactor = 0.02f;
 
 // Random-number domains, so that no two uses of a hash collide.
 enum Domain : uint64_t { kNearCell = 1, kNearBlock = 2, kBufferCell = 3 };
@@ -462,27 +460,33 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
 
   // --- Phase 4: lazy buffers ---------------------------------------------------
   // A cell is traced only if some point that uses the buffer has it in its
-  // hemisphere (and, for a point whose near field is known, open there).
-  clock.restart();
-  std::vector<std::atomic<uint64_t>> needed(buffers.size() * size_t(W));
-  for (auto& w : needed) w.store(0, std::memory_order_relaxed);
-  parallel_for(n, 1024, [&](size_t b, size_t e) {
-    for (size_t p = b; p < e; ++p)
-      for (uint32_t u = use_offsets[p]; u < use_offsets[p + 1]; ++u) {
-        if (!(uses[u].weight > 0)) continue;
-        for (int w = 0; w < W; ++w) {
-          uint64_t bits = hemisphere[p * size_t(W) + size_t(w)] & ~near_blocked[p * size_t(W) + size_t(w)];
-          if (bits) needed[size_t(uses[u].key) * size_t(W) + size_t(w)].fetch_or(bits, std::memory_order_relaxed);
-        }
-      }
-  });
+  // hemisphere and open in its near field, and only once: the buffers are
+  // traced in two passes, first for the records, then for the points that
+  // could not share a near field (points that share need no buffer at all).
   std::vector<uint64_t> open_bits(buffers.size() * size_t(W), 0);
+  std::vector<uint64_t> traced_bits(buffers.size() * size_t(W), 0);
   std::vector<Vec3f> hit_offset(bounded ? buffers.size() * size_t(cell_count) : 0);
+  std::vector<uint8_t> inside_decided(buffers.size(), 0);
   std::atomic<uint64_t> cells_traced{0}, inside_count{0};
   const auto& triangles = scene.triangles();
   const auto& positions = scene.local_positions();
-  {
-    ProgressCounter counter(progress, "buffers", buffers.size());
+  auto trace_buffers_for = [&](const char* phase, const std::function<bool(size_t)>& pick) {
+    std::vector<std::atomic<uint64_t>> needed(buffers.size() * size_t(W));
+    for (auto& w : needed) w.store(0, std::memory_order_relaxed);
+    parallel_for(n, 1024, [&](size_t b, size_t e) {
+      for (size_t p = b; p < e; ++p) {
+        if (!pick(p)) continue;
+        for (uint32_t u = use_offsets[p]; u < use_offsets[p + 1]; ++u) {
+          if (!(uses[u].weight > 0)) continue;
+          for (int w = 0; w < W; ++w) {
+            uint64_t bits = hemisphere[p * size_t(W) + size_t(w)] & ~near_blocked[p * size_t(W) + size_t(w)] &
+                            ~traced_bits[size_t(uses[u].key) * size_t(W) + size_t(w)];
+            if (bits) needed[size_t(uses[u].key) * size_t(W) + size_t(w)].fetch_or(bits, std::memory_order_relaxed);
+          }
+        }
+      }
+    });
+    ProgressCounter counter(progress, phase, buffers.size());
     parallel_for(buffers.size(), 16, [&](size_t b, size_t e) {
       enable_fast_float_mode();
       std::vector<Ray> rays;
@@ -502,28 +506,34 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
                                     hash_float(options.seed, keys[bi], c, kBufferCell + 16));
           rays.push_back({buf.position, buf.t_start, d, buf.t_far});
           ray_cell.push_back(c);
+          set_bit(&traced_bits[bi * size_t(W)], c);
         }
+        if (rays.empty()) continue;
         // Unbounded distance needs only visibility: trace most cells with the
         // cheaper occlusion query and find hit triangles (for the inside-a-solid
-        // test) on a spread subset of kInsideProbeCells.
+        // test) on a spread subset of kInsideProbeCells, unless a first pass
+        // has already decided.
+        bool test_inside = !inside_decided[bi];
         t_hit.resize(rays.size());
-        tri.resize(rays.size());
-        if (bounded || rays.size() <= kInsideProbeCells) {
+        tri.assign(rays.size(), UINT32_MAX);
+        size_t sampled = 0;
+        if (bounded || (test_inside && rays.size() <= kInsideProbeCells)) {
           scene.intersect(rays.data(), rays.size(), t_hit.data(), tri.data());
+          sampled = rays.size();
         } else {
-          size_t stride = rays.size() / kInsideProbeCells;
-          probe_rays.clear();
-          for (size_t r = 0; r < rays.size(); r += stride) probe_rays.push_back(rays[r]);
-          probe_t.resize(probe_rays.size());
-          probe_tri.resize(probe_rays.size());
-          scene.intersect(probe_rays.data(), probe_rays.size(), probe_t.data(), probe_tri.data());
           occluded.resize(rays.size());
           scene.occluded(rays.data(), rays.size(), occluded.data());
-          for (size_t r = 0; r < rays.size(); ++r) {
-            t_hit[r] = occluded[r] ? 1.0f : INFINITY;
-            tri[r] = UINT32_MAX;
+          for (size_t r = 0; r < rays.size(); ++r) t_hit[r] = occluded[r] ? 1.0f : INFINITY;
+          if (test_inside) {
+            size_t stride = rays.size() / kInsideProbeCells;
+            probe_rays.clear();
+            for (size_t r = 0; r < rays.size(); r += stride) probe_rays.push_back(rays[r]);
+            probe_t.resize(probe_rays.size());
+            probe_tri.resize(probe_rays.size());
+            scene.intersect(probe_rays.data(), probe_rays.size(), probe_t.data(), probe_tri.data());
+            for (size_t k = 0, r = 0; k < probe_rays.size(); ++k, r += stride) tri[r] = probe_tri[k];
+            sampled = probe_rays.size();
           }
-          for (size_t k = 0, r = 0; k < probe_rays.size(); ++k, r += stride) tri[r] = probe_tri[k];
         }
         local_cells += rays.size();
         uint32_t back = 0;
@@ -533,37 +543,36 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
             set_bit(open, ray_cell[r]);
             continue;
           }
-          if (tri[r] != UINT32_MAX) {
+          if (test_inside && tri[r] != UINT32_MAX) {
             const auto& t = triangles[tri[r]];
             Vec3f ng = cross(positions[t[1]] - positions[t[0]], positions[t[2]] - positions[t[0]]);
             if (dot(ng, rays[r].direction) > 0) ++back;
           }
           if (bounded) hit_offset[bi * size_t(cell_count) + size_t(ray_cell[r])] = rays[r].direction * t_hit[r];
         }
-        size_t sampled = (bounded || rays.size() <= kInsideProbeCells) ? rays.size() : probe_rays.size();
-        if (sampled >= kInsideMinCells && float(back) > kInsideFraction * float(sampled)) {
-          buf.inside = true;
-          inside_count.fetch_add(1, std::memory_order_relaxed);
+        // Decided once, on the first pass that samples enough cells.
+        if (test_inside && sampled >= kInsideMinCells) {
+          inside_decided[bi] = 1;
+          if (float(back) > kInsideFraction * float(sampled)) {
+            buf.inside = true;
+            inside_count.fetch_add(1, std::memory_order_relaxed);
+          }
         }
       }
       cells_traced += local_cells;
       counter.add(e - b);
     });
-  }
-  stats.cells_traced = cells_traced;
-  stats.rays_buffer = cells_traced;
-  stats.cells_possible = uint64_t(buffers.size()) * uint64_t(cell_count);
-  stats.buffers_inside = inside_count;
+  };
+  clock.restart();
+  trace_buffers_for("buffers", [&](size_t p) { return is_record[p] != 0; });
   stats.seconds_buffers = clock.seconds();
 
   // --- Phase 5: evaluate each point with its own normal ---------------------------
   // A = sum_k max(0, n.F_k) near_k sum_j w_j V_jk / sum_k max(0, n.F_k): the
-  // normalisation makes an unoccluded point read exactly 1. Also returns
-  // A_far, the same without the near field, for sharing near fields.
+  // normalisation makes an unoccluded point read exactly 1.
   clock.restart();
   std::vector<uint8_t> needs_fallback(n, 0);
-  std::vector<float> far_only(n, 1.0f);
-  auto evaluate = [&](size_t p, std::vector<std::pair<int, float>>& open_cells) {
+  auto evaluate = [&](size_t p, std::vector<float>& omega) {
     const Vec3f& nrm = points.normal[p];
     const Vec3f& x = points.position[p];
     const uint64_t* hemi = &hemisphere[p * size_t(W)];
@@ -575,33 +584,38 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
       needs_fallback[p] = 1;
       return;
     }
-    open_cells.clear();
+    // Cells are visited through the set bits of their masks, in ascending
+    // order everywhere, so that an unoccluded point (every mask full) adds
+    // exactly the normaliser's terms in the normaliser's order and reads 1.
+    omega.assign(size_t(cell_count), 0.0f);
     float total = 0;
-    for (int c = 0; c < cell_count; ++c) {
-      if (!test_bit(hemi, c)) continue;
-      float omega = dot(nrm, cells.form_factor(c));
-      total += omega;
-      open_cells.push_back({test_bit(blocked, c) ? -1 - c : c, omega});  // negative: near-blocked
-    }
-    // The normaliser is accumulated exactly like the numerator, so that an
-    // unoccluded point reads 1 without rounding.
-    double a = 0, a_far = 0, norm = 0;
+    for (int w = 0; w < W; ++w)
+      for (uint64_t bits = hemi[w]; bits; bits &= bits - 1) {
+        int c = w * 64 + __builtin_ctzll(bits);
+        omega[size_t(c)] = dot(nrm, cells.form_factor(c));
+        total += omega[size_t(c)];
+      }
+    double a = 0, norm = 0;
     for (uint32_t u = use_offsets[p]; u < use_offsets[p + 1]; ++u) {
       const CornerUse& use = uses[u];
       const Buffer& buf = buffers[use.key];
       if (!(use.weight > 0) || buf.inside) continue;
       const uint64_t* open = &open_bits[size_t(use.key) * size_t(W)];
       const Vec3f* hits = bounded ? &hit_offset[size_t(use.key) * size_t(cell_count)] : nullptr;
-      float sum = 0, sum_far = 0;
-      for (const auto& [code, omega] : open_cells) {
-        int c = code < 0 ? -1 - code : code;
-        bool far_open = test_bit(open, c) || (hits && length(buf.position + hits[c] - x) > max_distance);
-        if (!far_open) continue;
-        sum_far += omega;
-        if (code >= 0) sum += omega;
+      float sum = 0;
+      for (int w = 0; w < W; ++w) {
+        uint64_t far_open = open[w] & hemi[w];
+        // With a maximum distance, a hit farther than D from p (not from the
+        // corner) is open too.
+        if (hits)
+          for (uint64_t bits = hemi[w] & ~open[w]; bits; bits &= bits - 1) {
+            int c = w * 64 + __builtin_ctzll(bits);
+            if (length(buf.position + hits[c] - x) > max_distance) far_open |= uint64_t(1) << (c & 63);
+          }
+        for (uint64_t bits = far_open & ~blocked[w]; bits; bits &= bits - 1)
+          sum += omega[size_t(w * 64 + __builtin_ctzll(bits))];
       }
       a += double(use.weight) * sum;
-      a_far += double(use.weight) * sum_far;
       norm += double(use.weight) * total;
     }
     result[p] = norm > 0 ? float(a / norm) : 1.0f;
@@ -609,24 +623,28 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
   auto evaluate_of = [&](const char* phase, const std::function<bool(size_t)>& pick) {
     ProgressCounter counter(progress, phase, n);
     parallel_for(n, 512, [&](size_t b, size_t e) {
-      std::vector<std::pair<int, float>> open_cells;
+      std::vector<float> omega;
       for (size_t p = b; p < e; ++p) {
         if (!pick(p)) continue;
         if (octree.leaf_of(p) == UINT32_MAX)
           needs_fallback[p] = 1;
         else
-          evaluate(p, open_cells);
+          evaluate(p, omega);
       }
       counter.add(e - b);
     });
   };
   evaluate_of("evaluate", [&](size_t p) { return is_record[p] != 0 || octree.leaf_of(p) == UINT32_MAX; });
 
-  // Non-records: the near-field factor A / A_far of the records within their
-  // rings, when those agree (spread below near_share_spread) and face the same
-  // way; otherwise their own near field.
+  // Non-records: the accessibility of the records within their rings,
+  // interpolated, when those agree (spread below near_share_spread), face the
+  // same way and lie around the point; otherwise their own near field and
+  // buffers. (Carrying over only the near field, as a factor A / A_far times
+  // the point's own far field, was tried and made seams where boxes of
+  // different sizes meet: the factor depends on where the near radius puts
+  // the split between near and far, which changes with the box size.)
   std::vector<uint8_t> shared(n, 0);
-  std::vector<float> shared_factor(n, 1.0f), shared_open(n, 1.0f);
+  std::vector<float> shared_value(n, 1.0f), shared_open(n, 1.0f);
   // Cosine-weighted fraction of a record's hemisphere its near field leaves open.
   auto compute_near_open_fraction = [&](size_t q) {
     const uint64_t* hemi = &hemisphere[q * size_t(W)];
@@ -671,16 +689,14 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
       for (uint32_t q : ring) {
         if (!is_record[q] || needs_fallback[q]) continue;
         if (dot(points.normal[q], points.normal[p]) < share_cos) continue;
-        float factor = far_only[q] > kMinFarForFactor ? result[q] / far_only[q] : 1.0f;
-        factor = std::clamp(factor, 0.0f, 1.0f);
-        if (far_only[q] <= kMinFarForFactor && result[q] < far_only[q]) factor = 0.0f;
+        float value = result[q];
         double w = 1.0 / (double(length(points.position[q] - points.position[p])) + 1e-30);
         wsum += w;
-        fsum += w * factor;
+        fsum += w * value;
         osum += w * record_open[q];
         ++agreeing;
-        lo = std::fmin(lo, factor);
-        hi = std::fmax(hi, factor);
+        lo = std::fmin(lo, value);
+        hi = std::fmax(hi, value);
         Vec3f d = points.position[q] - points.position[p];
         around += normalize_or_zero(d - points.normal[p] * dot(d, points.normal[p]));
       }
@@ -691,7 +707,7 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
       if (agreeing >= std::max(1, options.near_share_min_records) && surrounded &&
           hi - lo <= options.near_share_spread) {
         shared[p] = 1;
-        shared_factor[p] = float(fsum / wsum);
+        shared_value[p] = float(fsum / wsum);
         shared_open[p] = float(osum / wsum);
       }
     }
@@ -737,28 +753,25 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
   stats.points_near_shared = shared_count;
   stats.seconds_evaluate = clock.seconds();
 
-  // Points that could not share trace their own near field; the buffers hold
-  // every cell of their hemisphere already, since their near field was unknown.
+  // Points that could not share trace their own near field, then the buffer
+  // cells they need that the records did not, and are evaluated.
   clock.restart();
   auto own_near = [&](size_t p) {
     return !is_record[p] && !shared[p] && octree.leaf_of(p) != UINT32_MAX;
   };
   trace_near_of("near field", own_near);
-  // Points that share a near field still check their own corners.
-  parallel_for(n, 512, [&](size_t b, size_t e) {
-    enable_fast_float_mode();
-    std::vector<Ray> rays;
-    std::vector<uint8_t> hit;
-    uint64_t local = 0;
-    for (size_t p = b; p < e; ++p)
-      if (shared[p]) local += drop_hidden_corners(p, rays, hit);
-    rays_segment += local;
-  });
   stats.seconds_near += clock.seconds();
   clock.restart();
-  evaluate_of("evaluate", [&](size_t p) { return !is_record[p] && octree.leaf_of(p) != UINT32_MAX; });
+  trace_buffers_for("buffers", own_near);
+  stats.seconds_buffers += clock.seconds();
+  clock.restart();
+  evaluate_of("evaluate", own_near);
   for (size_t p = 0; p < n; ++p)
-    if (shared[p] && !needs_fallback[p]) result[p] = far_only[p] * shared_factor[p];
+    if (shared[p]) result[p] = shared_value[p];
+  stats.cells_traced = cells_traced;
+  stats.rays_buffer = cells_traced;
+  stats.cells_possible = uint64_t(buffers.size()) * uint64_t(cell_count);
+  stats.buffers_inside = inside_count;
   stats.rays_near = rays_near;
   stats.rays_segment = rays_segment;
   stats.points_near_empty = empty_count;

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "core/morton.h"
+#include "core/parallel.h"
 
 namespace aobox {
 
@@ -48,6 +49,9 @@ int clip_axis(const Vec3f* in, int n, Vec3f* out, int axis, float value, float s
   return m;
 }
 
+// Unit normal of a cross product, scaled by its largest component first so
+// that neither 1e-9 nor 1e12 scenes underflow or overflow the length; zero for
+// a zero-area triangle.
 Vec3f unit_normal(const Vec3f& n) {
   float m = max_component(abs(n));
   return m > 0 ? normalize_or_zero(n / m) : Vec3f();
@@ -92,10 +96,13 @@ TriangleBvh::TriangleBvh(const std::vector<Vec3f>& positions, const std::vector<
     : positions_(positions), triangles_(triangles) {
   size_t n = triangles.size();
   std::vector<Box3f> bounds(n);
+  normals_.resize(n);
   Box3f all;
   for (size_t t = 0; t < n; ++t) {
     for (uint32_t v : triangles[t]) bounds[t].extend(positions[v]);
     all.extend(bounds[t]);
+    const auto& tri = triangles[t];
+    normals_[t] = unit_normal(cross(positions[tri[1]] - positions[tri[0]], positions[tri[2]] - positions[tri[0]]));
   }
   Vec3f extent = all.extent();
   float scale = 2097151.0f / std::fmax(max_component(extent), 1e-30f);
@@ -115,34 +122,57 @@ TriangleBvh::TriangleBvh(const std::vector<Vec3f>& positions, const std::vector<
 }
 
 // Balanced split of a Morton-ordered range: node 0 is the root; children of a
-// node are allocated side by side.
+// node are allocated side by side, after it. The layout is made first (ranges
+// only); bounds then go bottom-up, leaves in parallel and each inner node as
+// the union of its two children, so the build is linear in the triangles.
 uint32_t TriangleBvh::build(uint32_t begin, uint32_t end, const std::vector<Box3f>& tri_bounds) {
-  struct Task {
-    uint32_t node, begin, end;
-  };
-  std::vector<Task> stack{{0, begin, end}};
-  while (!stack.empty()) {
-    Task t = stack.back();
-    stack.pop_back();
-    Box3f b;
-    for (uint32_t i = t.begin; i < t.end; ++i) b.extend(tri_bounds[order_[i]]);
-    nodes_[t.node].lo = b.lo;
-    nodes_[t.node].hi = b.hi;
-    if (t.end - t.begin <= kLeafSize) {
-      nodes_[t.node].first = t.begin;
-      nodes_[t.node].count = t.end - t.begin;
+  std::vector<std::pair<uint32_t, uint32_t>> range{{begin, end}};  // per node: its triangle slots
+  for (size_t node = 0; node < range.size(); ++node) {
+    auto [b, e] = range[node];
+    if (e - b <= kLeafSize) {
+      nodes_[node].first = b;
+      nodes_[node].count = e - b;
       continue;
     }
     uint32_t left = uint32_t(nodes_.size());
     nodes_.push_back({});
     nodes_.push_back({});
-    nodes_[t.node].first = left;
-    nodes_[t.node].count = 0;
-    uint32_t mid = t.begin + (t.end - t.begin) / 2;
-    stack.push_back({left, t.begin, mid});
-    stack.push_back({left + 1, mid, t.end});
+    nodes_[node].first = left;
+    nodes_[node].count = 0;
+    uint32_t mid = b + (e - b) / 2;
+    range.push_back({b, mid});
+    range.push_back({mid, e});
+  }
+  parallel_for(nodes_.size(), 4096, [&](size_t lo, size_t hi) {
+    for (size_t node = lo; node < hi; ++node) {
+      Node& leaf = nodes_[node];
+      if (leaf.count == 0) continue;
+      Box3f box, normal_box;
+      for (uint32_t i = leaf.first; i < leaf.first + leaf.count; ++i) {
+        box.extend(tri_bounds[order_[i]]);
+        if (normals_[order_[i]] != Vec3f()) normal_box.extend(normals_[order_[i]]);
+      }
+      set_bounds(leaf, box, normal_box);
+    }
+  });
+  for (size_t node = nodes_.size(); node-- > 0;) {
+    Node& inner = nodes_[node];
+    if (inner.count != 0) continue;
+    const Node &l = nodes_[inner.first], &r = nodes_[inner.first + 1];
+    Box3f box{min(l.lo, r.lo), max(l.hi, r.hi)};
+    Box3f normal_box{min(l.normal_lo, r.normal_lo), max(l.normal_hi, r.normal_hi)};
+    set_bounds(inner, box, normal_box);
   }
   return 0;
+}
+
+void TriangleBvh::set_bounds(Node& node, const Box3f& box, const Box3f& normal_box) {
+  node.lo = box.lo;
+  node.hi = box.hi;
+  // Zero-area triangles alone leave the normal box empty; they are skipped
+  // anyway, and (lo > hi) keeps the union with a sibling right.
+  node.normal_lo = normal_box.lo;
+  node.normal_hi = normal_box.hi;
 }
 
 bool TriangleBvh::any_in_box_front(const Box3f& box, const Vec3f& p, const Vec3f& n, float tolerance,
@@ -155,6 +185,8 @@ bool TriangleBvh::any_in_box_front(const Box3f& box, const Vec3f& p, const Vec3f
   while (top) {
     const Node& node = nodes_[stack[--top]];
     if (!overlaps(node.lo, node.hi, box) || support(node.lo, node.hi, n) <= threshold) continue;
+    // Least dot(m, n) over the node's normal box: every triangle faces the point's way.
+    if (max_facing < 1.0f && -support(node.normal_lo, node.normal_hi, -n) >= max_facing) continue;
     if (node.count == 0) {
       stack[top++] = node.first;
       stack[top++] = node.first + 1;
@@ -164,9 +196,7 @@ bool TriangleBvh::any_in_box_front(const Box3f& box, const Vec3f& p, const Vec3f
       const auto& tri = triangles_[order_[i]];
       Vec3f poly[16] = {positions_[tri[0]], positions_[tri[1]], positions_[tri[2]]};
       // A zero-area triangle occludes no ray, so it is no geometry here either.
-      // Scaled by its largest component first, so that neither 1e-9 nor 1e12
-      // scenes underflow or overflow the length.
-      Vec3f facing = unit_normal(cross(poly[1] - poly[0], poly[2] - poly[0]));
+      const Vec3f& facing = normals_[order_[i]];
       if (facing == Vec3f() || (max_facing < 1.0f && !(dot(facing, n) < max_facing))) continue;
       int m = clip_polygon_to_box(poly, 3, box);
       for (int k = 0; k < m; ++k)

@@ -51,13 +51,20 @@ class TriangleBvh {
  private:
   struct Node {
     Vec3f lo, hi;
+    // Component-wise bounds of the unit normals below the node: a query that
+    // counts only surfaces turned against the point skips a node whose
+    // triangles all face its way (on a smooth scan, nearly every node), which
+    // would otherwise be clipped triangle by triangle.
+    Vec3f normal_lo, normal_hi;
     uint32_t first;  // inner: index of the left child (right = first + 1); leaf: first triangle slot
     uint32_t count;  // 0 for inner nodes
   };
   uint32_t build(uint32_t begin, uint32_t end, const std::vector<Box3f>& tri_bounds);
+  static void set_bounds(Node& node, const Box3f& box, const Box3f& normal_box);
 
   std::vector<Node> nodes_;
   std::vector<uint32_t> order_;  // triangle indices in leaf order
+  std::vector<Vec3f> normals_;   // unit normal per triangle (zero: zero area), by triangle index
   const std::vector<Vec3f>& positions_;
   const std::vector<std::array<uint32_t, 3>>& triangles_;
 };

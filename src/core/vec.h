@@ -38,13 +38,19 @@ template <typename T> constexpr Vec3T<T> cross(const Vec3T<T>& a, const Vec3T<T>
 }
 template <typename T> T length(const Vec3T<T>& v) { return std::sqrt(dot(v, v)); }
 template <typename T> constexpr T length_squared(const Vec3T<T>& v) { return dot(v, v); }
+// std::fmin / std::fmax semantics (a NaN argument yields the other one), but
+// inlined: without -ffast-math GCC calls libm for them, which showed up as a
+// few percent of a cache bake's profile.
+template <typename T> inline T fmin_inline(T a, T b) { return std::isnan(a) ? b : (b < a ? b : a); }
+template <typename T> inline T fmax_inline(T a, T b) { return std::isnan(a) ? b : (b > a ? b : a); }
+
 template <typename T> Vec3T<T> min(const Vec3T<T>& a, const Vec3T<T>& b) {
-  return {std::fmin(a.x, b.x), std::fmin(a.y, b.y), std::fmin(a.z, b.z)};
+  return {fmin_inline(a.x, b.x), fmin_inline(a.y, b.y), fmin_inline(a.z, b.z)};
 }
 template <typename T> Vec3T<T> max(const Vec3T<T>& a, const Vec3T<T>& b) {
-  return {std::fmax(a.x, b.x), std::fmax(a.y, b.y), std::fmax(a.z, b.z)};
+  return {fmax_inline(a.x, b.x), fmax_inline(a.y, b.y), fmax_inline(a.z, b.z)};
 }
-template <typename T> T max_component(const Vec3T<T>& v) { return std::fmax(v.x, std::fmax(v.y, v.z)); }
+template <typename T> T max_component(const Vec3T<T>& v) { return fmax_inline(v.x, fmax_inline(v.y, v.z)); }
 template <typename T> Vec3T<T> abs(const Vec3T<T>& v) { return {std::fabs(v.x), std::fabs(v.y), std::fabs(v.z)}; }
 template <typename T> bool is_finite(const Vec3T<T>& v) {
   return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
