@@ -43,7 +43,7 @@ constexpr float kMinWeight = 1e-4f;
 constexpr uint32_t kNearTestNodes = 64;
 // Shared near fields need records around the point: the length of the mean of
 // their unit tangent directions at most this (1 = all on one side).
-constexpr float kShareMaxOneSided = 0.5f;
+constexpr float kShareMaxOneSided = 0.7f;
 // Probes a sharing point traces itself, and how far their open fraction may
 // differ from the records' (about 2.5 standard deviations of 16 probes at 0.5).
 constexpr uint32_t kShareProbes = 16;
@@ -664,14 +664,15 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
       if (is_record[q] && octree.leaf_of(q) != UINT32_MAX) record_open[q] = compute_near_open_fraction(q);
   });
   const float share_cos = std::cos(std::clamp(options.near_share_degrees, 0.0f, 90.0f) * kPi / 180.0f);
+  const int share_rings = options.near_share_rings;
   parallel_for(n, 1024, [&](size_t b, size_t e) {
     std::vector<uint32_t> ring, frontier, next_frontier;
     for (size_t p = b; p < e; ++p) {
-      if (is_record[p] || octree.leaf_of(p) == UINT32_MAX || options.near_share_rings <= 0) continue;
-      // Records within near_share_rings rings (breadth-first, small).
+      if (is_record[p] || octree.leaf_of(p) == UINT32_MAX || share_rings <= 0) continue;
+      // Breadth-first over the mesh neighbourhood (small: about 40 points).
       ring.assign(1, uint32_t(p));
       frontier.assign(1, uint32_t(p));
-      for (int r = 0; r < options.near_share_rings; ++r) {
+      for (int r = 0; r < share_rings; ++r) {
         next_frontier.clear();
         for (uint32_t q : frontier)
           for (uint32_t i = points.neighbor_offsets[q]; i < points.neighbor_offsets[q + 1]; ++i) {
@@ -682,32 +683,31 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
           }
         frontier.swap(next_frontier);
       }
-      double wsum = 0, fsum = 0, osum = 0;
+      double wsum = 0, vsum = 0, osum = 0;
       float lo = INFINITY, hi = -INFINITY;
       int agreeing = 0;
       Vec3f around;
       for (uint32_t q : ring) {
         if (!is_record[q] || needs_fallback[q]) continue;
         if (dot(points.normal[q], points.normal[p]) < share_cos) continue;
-        float value = result[q];
         double w = 1.0 / (double(length(points.position[q] - points.position[p])) + 1e-30);
         wsum += w;
-        fsum += w * value;
+        vsum += w * result[q];
         osum += w * record_open[q];
         ++agreeing;
-        lo = std::fmin(lo, value);
-        hi = std::fmax(hi, value);
+        lo = std::fmin(lo, result[q]);
+        hi = std::fmax(hi, result[q]);
         Vec3f d = points.position[q] - points.position[p];
         around += normalize_or_zero(d - points.normal[p] * dot(d, points.normal[p]));
       }
-      // Interpolate, never extrapolate: the records must lie around the point
-      // (their mean tangent direction short), not all to one side of it, as
-      // they do at a rim or the edge of a contact, where the near field jumps.
+      // Interpolate, never extrapolate: the records must lie around the
+      // point (their mean tangent direction short), not all to one side of
+      // it, as they do at a rim or the edge of a contact, where AO jumps.
       bool surrounded = agreeing > 0 && length(around) <= kShareMaxOneSided * float(agreeing);
-      if (agreeing >= std::max(1, options.near_share_min_records) && surrounded &&
-          hi - lo <= options.near_share_spread) {
+      bool enough = agreeing >= std::max(1, options.near_share_min_records) && surrounded;
+      if (enough && hi - lo <= options.near_share_spread) {
         shared[p] = 1;
-        shared_value[p] = float(fsum / wsum);
+        shared_value[p] = float(vsum / wsum);
         shared_open[p] = float(osum / wsum);
       }
     }

@@ -34,7 +34,7 @@ struct CacheOptions {
   uint32_t fallback_rays = 256; // Monte Carlo rays for points no corner serves
   // Shared near fields (docs/cache.md, measured on armadillo and its subdivisions):
   int near_record_rings = 1;        // records: local priority maxima within this many mesh rings
-  int near_share_rings = 2;         // a point reads the records within this many rings (0 = no sharing)
+  int near_share_rings = 3;         // a point reads the records within this many rings (0 = no sharing)
   float near_share_spread = 0.1f;   // ... when their near factors A / A_far differ by at most this
   int near_share_min_records = 2;   // ... and at least this many of them
   float near_share_degrees = 10.0f; // ... face within this angle of the point's normal (a smooth surface)
