@@ -46,8 +46,8 @@ constexpr uint32_t kNearTestNodes = 64;
 constexpr float kShareMaxOneSided = 0.7f;
 // Probes a sharing point traces itself, and how far their open fraction may
 // differ from the records' (about 2.5 standard deviations of 16 probes at 0.5).
-constexpr uint32_t kShareProbes = 16;
-constexpr float kShareProbeTolerance = 0.3f;
+constexpr uint32_t kShareProbes = 8;
+constexpr float kShareProbeTolerance = 0.35f;
 
 // Random-number domains, so that no two uses of a hash collide.
 enum Domain : uint64_t { kNearCell = 1, kNearBlock = 2, kBufferCell = 3 };
