@@ -1,5 +1,6 @@
 #include "cache/ambient_cache.h"
 
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_sort.h>
 
 #include <algorithm>
@@ -288,10 +289,14 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
   std::vector<uint64_t> hemisphere(n * size_t(W), 0);     // cells with n.F > 0
   std::vector<uint8_t> near_done(n, 0);                   // near field known (traced or empty)
   std::atomic<uint64_t> rays_near{0}, rays_segment{0}, empty_count{0}, box_tests{0};
-  parallel_for(n, 1024, [&](size_t b, size_t e) {
-    for (size_t p = b; p < e; ++p)
-      if (octree.leaf_of(p) != UINT32_MAX) cells.hemisphere_mask(points.normal[p], &hemisphere[p * size_t(W)]);
-  });
+  // Hemisphere masks of the points that trace (records now, points that
+  // cannot share later); a point that shares never needs one.
+  auto make_hemispheres = [&](const std::function<bool(size_t)>& pick) {
+    parallel_for(n, 1024, [&](size_t b, size_t e) {
+      for (size_t p = b; p < e; ++p)
+        if (pick(p)) cells.hemisphere_mask(points.normal[p], &hemisphere[p * size_t(W)]);
+    });
+  };
   std::vector<uint8_t> is_record(n, 0);
   const int record_rings = options.near_share_rings > 0 ? std::max(1, options.near_record_rings) : 0;
   {
@@ -455,6 +460,7 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
       counter.add(e - b);
     });
   };
+  make_hemispheres([&](size_t p) { return is_record[p] != 0; });
   trace_near_of("near field", [&](size_t p) { return is_record[p] != 0; });
   stats.seconds_near = clock.seconds();
 
@@ -665,19 +671,26 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
   });
   const float share_cos = std::cos(std::clamp(options.near_share_degrees, 0.0f, 90.0f) * kPi / 180.0f);
   const int share_rings = options.near_share_rings;
+  // Per thread, the point whose breadth-first search last visited each point:
+  // an O(1) visited test without clearing anything between points.
+  tbb::enumerable_thread_specific<std::vector<uint32_t>> visited_by;
   parallel_for(n, 1024, [&](size_t b, size_t e) {
     std::vector<uint32_t> ring, frontier, next_frontier;
+    std::vector<uint32_t>& visited = visited_by.local();
+    if (visited.empty()) visited.assign(n, UINT32_MAX);
     for (size_t p = b; p < e; ++p) {
       if (is_record[p] || octree.leaf_of(p) == UINT32_MAX || share_rings <= 0) continue;
       // Breadth-first over the mesh neighbourhood (small: about 40 points).
       ring.assign(1, uint32_t(p));
       frontier.assign(1, uint32_t(p));
+      visited[p] = uint32_t(p);
       for (int r = 0; r < share_rings; ++r) {
         next_frontier.clear();
         for (uint32_t q : frontier)
           for (uint32_t i = points.neighbor_offsets[q]; i < points.neighbor_offsets[q + 1]; ++i) {
             uint32_t m = points.neighbors[i];
-            if (std::find(ring.begin(), ring.end(), m) != ring.end()) continue;
+            if (visited[m] == uint32_t(p)) continue;
+            visited[m] = uint32_t(p);
             ring.push_back(m);
             next_frontier.push_back(m);
           }
@@ -759,6 +772,7 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
   auto own_near = [&](size_t p) {
     return !is_record[p] && !shared[p] && octree.leaf_of(p) != UINT32_MAX;
   };
+  make_hemispheres(own_near);
   trace_near_of("near field", own_near);
   stats.seconds_near += clock.seconds();
   clock.restart();
