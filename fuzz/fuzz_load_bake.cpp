@@ -1,5 +1,6 @@
 // libFuzzer target: arbitrary bytes through load -> check -> normals ->
-// scene -> Monte Carlo bake (4 rays), as each of the four mesh formats.
+// scene -> Monte Carlo bake (4 rays) and cache bake (small buffers), as each
+// of the four mesh formats.
 //
 // Every input is written to a temporary file once per suffix (.obj, .ply,
 // .off, .stl) and read with read_mesh, the function the CLI uses. An
@@ -19,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "cache/ambient_cache.h"
 #include "core/error.h"
 #include "core/parallel.h"
 #include "mesh/mesh_check.h"
@@ -59,6 +61,15 @@ void load_and_bake(const std::string& path) {
   options.rays = 4;
   std::vector<float> a = aobox::bake_monte_carlo(*scene, scene->frame(), points, options);
   for (float value : a)
+    if (!(std::isfinite(value) && value >= 0.0f && value <= 1.0f)) std::abort();
+  // The cache's octree, box tests, buffers and sharing see the same input;
+  // small buffers and few fallback rays keep each run cheap.
+  aobox::CacheOptions cache;
+  cache.buffer_resolution = 4;
+  cache.fallback_rays = 4;
+  std::vector<float> c = aobox::bake_cache(*scene, points, cache);
+  if (c.size() != points.size()) std::abort();
+  for (float value : c)
     if (!(std::isfinite(value) && value >= 0.0f && value <= 1.0f)) std::abort();
 }
 

@@ -140,8 +140,9 @@ BakeSummary run_bake(const BakeJob& job) {
   write_baked_mesh(job.output, mesh, normals, accessibility, write_options);
   if (!job.cache_view_path.empty()) {
     // Where each value came from, as lightmapper's debug view shows where it
-    // interpolated: grey = own near field, blue = near field shared from
-    // neighbours, red = Monte Carlo fallback, yellow = no normal (sphere).
+    // interpolated: grey = traced by the cache itself, blue = interpolated
+    // from neighbouring records, red = Monte Carlo fallback, yellow = no
+    // normal (sphere).
     static const std::array<unsigned char, 3> kSourceColour[4] = {
         {{200, 200, 200}}, {{60, 110, 230}}, {{230, 40, 40}}, {{240, 210, 40}}};
     MeshWriteOptions view = write_options;

@@ -35,7 +35,7 @@ struct CacheOptions {
   // Shared near fields (docs/cache.md, measured on armadillo and its subdivisions):
   int near_record_rings = 1;        // records: local priority maxima within this many mesh rings
   int near_share_rings = 3;         // a point reads the records within this many rings (0 = no sharing)
-  float near_share_spread = 0.1f;   // ... when their near factors A / A_far differ by at most this
+  float near_share_spread = 0.1f;   // ... when their accessibilities differ by at most this
   int near_share_min_records = 2;   // ... and at least this many of them
   float near_share_degrees = 10.0f; // ... face within this angle of the point's normal (a smooth surface)
   uint64_t seed = 0;
@@ -57,7 +57,7 @@ struct CacheStats {
   uint64_t rays_fallback = 0;             // Monte Carlo rays of fallback points
   uint64_t points = 0;
   uint64_t points_near_empty = 0;         // near field empty by the box test: no near rays
-  uint64_t points_near_shared = 0;        // near field interpolated from neighbouring records
+  uint64_t points_near_shared = 0;        // accessibility interpolated from neighbouring records
   uint64_t points_fallback = 0;           // no usable corner: traced directly
   uint64_t points_without_normal = 0;     // baked over the sphere by Monte Carlo
   uint64_t box_tests = 0;                 // box visibility tests run (refinement + near field)

@@ -95,53 +95,80 @@ int clip_polygon_to_box(Vec3f* poly, int n, const Box3f& box) {
 TriangleBvh::TriangleBvh(const std::vector<Vec3f>& positions, const std::vector<std::array<uint32_t, 3>>& triangles)
     : positions_(positions), triangles_(triangles) {
   size_t n = triangles.size();
-  std::vector<Box3f> bounds(n);
   normals_.resize(n);
+  // Per-triangle work in parallel over fixed chunks; the scene's bounds are
+  // the union of the chunks' (exact, so the same at any thread count).
+  constexpr size_t kChunk = 1 << 16;
+  std::vector<Box3f> chunk_bounds((n + kChunk - 1) / kChunk);
+  parallel_for(chunk_bounds.size(), 1, [&](size_t cb, size_t ce) {
+    for (size_t chunk = cb; chunk < ce; ++chunk)
+      for (size_t t = chunk * kChunk; t < std::min(n, (chunk + 1) * kChunk); ++t) {
+        const auto& tri = triangles[t];
+        for (uint32_t v : tri) chunk_bounds[chunk].extend(positions[v]);
+        normals_[t] =
+            unit_normal(cross(positions[tri[1]] - positions[tri[0]], positions[tri[2]] - positions[tri[0]]));
+      }
+  });
   Box3f all;
-  for (size_t t = 0; t < n; ++t) {
-    for (uint32_t v : triangles[t]) bounds[t].extend(positions[v]);
-    all.extend(bounds[t]);
-    const auto& tri = triangles[t];
-    normals_[t] = unit_normal(cross(positions[tri[1]] - positions[tri[0]], positions[tri[2]] - positions[tri[0]]));
-  }
-  Vec3f extent = all.extent();
-  float scale = 2097151.0f / std::fmax(max_component(extent), 1e-30f);
+  for (const Box3f& b : chunk_bounds) all.extend(b);
+  float scale = 2097151.0f / std::fmax(max_component(all.extent()), 1e-30f);
   std::vector<std::pair<uint64_t, uint32_t>> keyed(n);
-  for (size_t t = 0; t < n; ++t) {
-    Vec3f c = (bounds[t].center() - all.lo) * scale;
-    keyed[t] = {morton3(uint32_t(c.x), uint32_t(c.y), uint32_t(c.z)), uint32_t(t)};
-  }
+  parallel_for(n, 4096, [&](size_t b, size_t e) {
+    for (size_t t = b; t < e; ++t) {
+      const auto& tri = triangles[t];
+      Box3f box;
+      for (uint32_t v : tri) box.extend(positions[v]);
+      Vec3f c = (box.center() - all.lo) * scale;
+      keyed[t] = {morton3(uint32_t(c.x), uint32_t(c.y), uint32_t(c.z)), uint32_t(t)};
+    }
+  });
   tbb::parallel_sort(keyed.begin(), keyed.end());
   order_.resize(n);
-  for (size_t t = 0; t < n; ++t) order_[t] = keyed[t].second;
-  nodes_.reserve(2 * n / kLeafSize + 2);
-  if (n) {
-    nodes_.push_back({});
-    build(0, uint32_t(n), bounds);
-  }
+  parallel_for(n, 4096, [&](size_t b, size_t e) {
+    for (size_t t = b; t < e; ++t) order_[t] = keyed[t].second;
+  });
+  if (n) build(uint32_t(n));
 }
+
+namespace {
+
+// Nodes of the balanced tree over `count` triangles. Each level holds ranges
+// of at most two sizes, so memoising by size makes this O(log count).
+uint32_t balanced_node_count(uint32_t count, std::vector<std::pair<uint32_t, uint32_t>>& memo) {
+  if (count <= kLeafSize) return 1;
+  for (const auto& [size, nodes] : memo)
+    if (size == count) return nodes;
+  uint32_t nodes = 1 + balanced_node_count(count / 2, memo) + balanced_node_count(count - count / 2, memo);
+  memo.push_back({count, nodes});
+  return nodes;
+}
+
+}  // namespace
 
 // Balanced split of a Morton-ordered range: node 0 is the root; children of a
 // node are allocated side by side, after it. The layout is made first (ranges
-// only); bounds then go bottom-up, leaves in parallel and each inner node as
-// the union of its two children, so the build is linear in the triangles.
-uint32_t TriangleBvh::build(uint32_t begin, uint32_t end, const std::vector<Box3f>& tri_bounds) {
-  std::vector<std::pair<uint32_t, uint32_t>> range{{begin, end}};  // per node: its triangle slots
-  for (size_t node = 0; node < range.size(); ++node) {
+// only, into storage sized once); bounds then go bottom-up, leaves in
+// parallel and each inner node as the union of its two children, so the
+// build is linear in the triangles.
+void TriangleBvh::build(uint32_t count) {
+  std::vector<std::pair<uint32_t, uint32_t>> memo;
+  size_t total = balanced_node_count(count, memo);
+  nodes_.assign(total, Node{});
+  std::vector<std::pair<uint32_t, uint32_t>> range(total);  // per node: its triangle slots
+  range[0] = {0, count};
+  size_t next = 1;
+  for (size_t node = 0; node < next; ++node) {
     auto [b, e] = range[node];
     if (e - b <= kLeafSize) {
       nodes_[node].first = b;
       nodes_[node].count = e - b;
       continue;
     }
-    uint32_t left = uint32_t(nodes_.size());
-    nodes_.push_back({});
-    nodes_.push_back({});
-    nodes_[node].first = left;
-    nodes_[node].count = 0;
     uint32_t mid = b + (e - b) / 2;
-    range.push_back({b, mid});
-    range.push_back({mid, e});
+    nodes_[node].first = uint32_t(next);
+    nodes_[node].count = 0;
+    range[next++] = {b, mid};
+    range[next++] = {mid, e};
   }
   parallel_for(nodes_.size(), 4096, [&](size_t lo, size_t hi) {
     for (size_t node = lo; node < hi; ++node) {
@@ -149,7 +176,7 @@ uint32_t TriangleBvh::build(uint32_t begin, uint32_t end, const std::vector<Box3
       if (leaf.count == 0) continue;
       Box3f box, normal_box;
       for (uint32_t i = leaf.first; i < leaf.first + leaf.count; ++i) {
-        box.extend(tri_bounds[order_[i]]);
+        for (uint32_t v : triangles_[order_[i]]) box.extend(positions_[v]);
         if (normals_[order_[i]] != Vec3f()) normal_box.extend(normals_[order_[i]]);
       }
       set_bounds(leaf, box, normal_box);
@@ -163,7 +190,6 @@ uint32_t TriangleBvh::build(uint32_t begin, uint32_t end, const std::vector<Box3
     Box3f normal_box{min(l.normal_lo, r.normal_lo), max(l.normal_hi, r.normal_hi)};
     set_bounds(inner, box, normal_box);
   }
-  return 0;
 }
 
 void TriangleBvh::set_bounds(Node& node, const Box3f& box, const Box3f& normal_box) {

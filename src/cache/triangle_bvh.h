@@ -59,7 +59,7 @@ class TriangleBvh {
     uint32_t first;  // inner: index of the left child (right = first + 1); leaf: first triangle slot
     uint32_t count;  // 0 for inner nodes
   };
-  uint32_t build(uint32_t begin, uint32_t end, const std::vector<Box3f>& tri_bounds);
+  void build(uint32_t count);
   static void set_bounds(Node& node, const Box3f& box, const Box3f& normal_box);
 
   std::vector<Node> nodes_;

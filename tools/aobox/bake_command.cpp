@@ -34,7 +34,7 @@ void print_cache_stats(const std::map<std::string, double>& m) {
              stat(m, "rays_buffer") / points, stat(m, "rays_near") / points, stat(m, "rays_segment") / points,
              stat(m, "rays_fallback") / points, stat(m, "box_tests"));
   fmt::print(stderr,
-             "aobox cache: points with empty near field {:.1f}%, near field shared {:.1f}%, fallback points {:g}, "
+             "aobox cache: points with empty near field {:.1f}%, interpolated from records {:.1f}%, fallback points {:g}, "
              "without normal {:g}\n",
              100.0 * stat(m, "points_near_empty") / points, 100.0 * stat(m, "points_near_shared") / points,
              stat(m, "points_fallback"), stat(m, "points_without_normal"));
@@ -104,8 +104,8 @@ void add_bake_command(CLI::App& app, const CommonFlags& common, Runners& runners
   cmd->add_flag("--ascii", args->job.ascii, "Write ascii PLY instead of binary");
   cmd->add_option("--report", args->job.report_path, "Write a JSON report (options, counts, rays, time per phase)");
   cmd->add_option("--cache-view", args->job.cache_view_path,
-                  "Cache: also write a mesh (.ply/.obj) coloured by where each value came from (grey own near "
-                  "field, blue shared, red Monte Carlo fallback, yellow no normal)");
+                  "Cache: also write a mesh (.ply/.obj) coloured by where each value came from (grey traced "
+                  "by the cache, blue interpolated from records, red Monte Carlo fallback, yellow no normal)");
   cmd->add_option("--subdivide", args->subdivide, "Subdivide N levels before baking (OpenSubdiv; 0 = off)")
       ->check(CLI::Range(0, kMaxSubdivisionLevels))
       ->capture_default_str();
