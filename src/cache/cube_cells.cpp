@@ -35,10 +35,12 @@ CubeCells::CubeCells(int resolution) : res_(resolution) {
   form_factor_.resize(size_t(count()));
   centre_.resize(size_t(count()));
   solid_angle_.resize(size_t(count()));
+  index_.resize(size_t(count()));
   for (int face = 0; face < 6; ++face)
     for (int j = 0; j < res_; ++j)
       for (int i = 0; i < res_; ++i) {
         int cell = (face * res_ + j) * res_ + i;
+        index_[size_t(cell)] = {uint8_t(face), uint8_t(i), uint8_t(j)};
         float u0 = -1.0f + 2.0f * float(i) / float(res_), u1 = -1.0f + 2.0f * float(i + 1) / float(res_);
         float v0 = -1.0f + 2.0f * float(j) / float(res_), v1 = -1.0f + 2.0f * float(j + 1) / float(res_);
         Vec3d corner[4] = {normalize_or_zero(Vec3d(face_point(face, u0, v0))),
@@ -68,8 +70,10 @@ CubeCells::CubeCells(int resolution) : res_(resolution) {
 Vec3f CubeCells::direction(int cell, float a, float b) const { return block_direction(cell, 1, a, b); }
 
 Vec3f CubeCells::block_direction(int cell, int span, float a, float b) const {
-  int face = cell / (res_ * res_);
-  int j = (cell / res_) % res_, i = cell % res_;
+  // Face and position from tables: this runs once per ray of the cache, and
+  // three integer divisions per call showed in its profile.
+  const CellIndex& index = index_[size_t(cell)];
+  int face = index.face, i = index.i, j = index.j;
   float u = -1.0f + 2.0f * (float(i) + a * float(span)) / float(res_);
   float v = -1.0f + 2.0f * (float(j) + b * float(span)) / float(res_);
   return normalize_or_zero(face_point(face, u, v));

@@ -39,6 +39,10 @@ class CubeCells {
   int res_;
   std::vector<Vec3f> form_factor_, centre_;
   std::vector<float> solid_angle_;
+  struct CellIndex {
+    uint8_t face, i, j;  // cell = (face * R + j) * R + i
+  };
+  std::vector<CellIndex> index_;
 };
 
 inline bool test_bit(const uint64_t* mask, int bit) { return (mask[bit >> 6] >> (bit & 63)) & 1u; }
