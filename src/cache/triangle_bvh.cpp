@@ -154,6 +154,7 @@ void TriangleBvh::build(uint32_t count) {
   std::vector<std::pair<uint32_t, uint32_t>> memo;
   size_t total = balanced_node_count(count, memo);
   nodes_.assign(total, Node{});
+  normal_bounds_.assign(total, Box3f{});
   std::vector<std::pair<uint32_t, uint32_t>> range(total);  // per node: its triangle slots
   range[0] = {0, count};
   size_t next = 1;
@@ -179,26 +180,22 @@ void TriangleBvh::build(uint32_t count) {
         for (uint32_t v : triangles_[order_[i]]) box.extend(positions_[v]);
         if (normals_[order_[i]] != Vec3f()) normal_box.extend(normals_[order_[i]]);
       }
-      set_bounds(leaf, box, normal_box);
+      leaf.lo = box.lo;
+      leaf.hi = box.hi;
+      // Zero-area triangles alone leave the normal box empty; they are
+      // skipped anyway, and an empty box keeps the union with a sibling right.
+      normal_bounds_[node] = normal_box;
     }
   });
   for (size_t node = nodes_.size(); node-- > 0;) {
     Node& inner = nodes_[node];
     if (inner.count != 0) continue;
     const Node &l = nodes_[inner.first], &r = nodes_[inner.first + 1];
-    Box3f box{min(l.lo, r.lo), max(l.hi, r.hi)};
-    Box3f normal_box{min(l.normal_lo, r.normal_lo), max(l.normal_hi, r.normal_hi)};
-    set_bounds(inner, box, normal_box);
+    inner.lo = min(l.lo, r.lo);
+    inner.hi = max(l.hi, r.hi);
+    normal_bounds_[node] = normal_bounds_[inner.first];
+    normal_bounds_[node].extend(normal_bounds_[inner.first + 1]);
   }
-}
-
-void TriangleBvh::set_bounds(Node& node, const Box3f& box, const Box3f& normal_box) {
-  node.lo = box.lo;
-  node.hi = box.hi;
-  // Zero-area triangles alone leave the normal box empty; they are skipped
-  // anyway, and (lo > hi) keeps the union with a sibling right.
-  node.normal_lo = normal_box.lo;
-  node.normal_hi = normal_box.hi;
 }
 
 bool TriangleBvh::any_in_box_front(const Box3f& box, const Vec3f& p, const Vec3f& n, float tolerance,
@@ -209,10 +206,14 @@ bool TriangleBvh::any_in_box_front(const Box3f& box, const Vec3f& p, const Vec3f
   int top = 0;
   stack[top++] = 0;
   while (top) {
-    const Node& node = nodes_[stack[--top]];
+    uint32_t index = stack[--top];
+    const Node& node = nodes_[index];
     if (!overlaps(node.lo, node.hi, box) || support(node.lo, node.hi, n) <= threshold) continue;
     // Least dot(m, n) over the node's normal box: every triangle faces the point's way.
-    if (max_facing < 1.0f && -support(node.normal_lo, node.normal_hi, -n) >= max_facing) continue;
+    if (max_facing < 1.0f) {
+      const Box3f& normals = normal_bounds_[index];
+      if (-support(normals.lo, normals.hi, -n) >= max_facing) continue;
+    }
     if (node.count == 0) {
       stack[top++] = node.first;
       stack[top++] = node.first + 1;

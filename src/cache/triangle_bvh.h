@@ -51,18 +51,18 @@ class TriangleBvh {
  private:
   struct Node {
     Vec3f lo, hi;
-    // Component-wise bounds of the unit normals below the node: a query that
-    // counts only surfaces turned against the point skips a node whose
-    // triangles all face its way (on a smooth scan, nearly every node), which
-    // would otherwise be clipped triangle by triangle.
-    Vec3f normal_lo, normal_hi;
     uint32_t first;  // inner: index of the left child (right = first + 1); leaf: first triangle slot
     uint32_t count;  // 0 for inner nodes
   };
   void build(uint32_t count);
-  static void set_bounds(Node& node, const Box3f& box, const Box3f& normal_box);
 
   std::vector<Node> nodes_;
+  // Per node, component-wise bounds of the unit normals below it: a query
+  // that counts only surfaces turned against the point skips a node whose
+  // triangles all face its way (on a smooth scan, nearly every node), which
+  // would otherwise be clipped triangle by triangle. Kept apart from the
+  // nodes so that the other queries traverse 32-byte nodes.
+  std::vector<Box3f> normal_bounds_;
   std::vector<uint32_t> order_;  // triangle indices in leaf order
   std::vector<Vec3f> normals_;   // unit normal per triangle (zero: zero area), by triangle index
   const std::vector<Vec3f>& positions_;
