@@ -67,6 +67,27 @@ int fill_packet(const Ray* rays, size_t n, Packet& p, int* valid) {
   return int(std::min(n, kPacket));
 }
 
+// Traces `count` rays in 16-ray packets with rtcIntersect16 and the coherent
+// hint, then calls emit(index, packet, lane) for every ray in order: the ray
+// rays[index] is lane `lane` of `packet`, whose hit.geomID is
+// RTC_INVALID_GEOMETRY_ID when it hit nothing.
+template <typename Emit>
+void intersect_packets(RTCScene scene, const Ray* rays, size_t count, Emit&& emit) {
+  RTCIntersectContext context;
+  init_context(context, true);
+  alignas(64) RTCRayHit16 packet;
+  alignas(64) int valid[kPacket];
+  for (size_t begin = 0; begin < count; begin += kPacket) {
+    int n = fill_packet(rays + begin, count - begin, packet.ray, valid);
+    for (size_t i = 0; i < kPacket; ++i) {
+      packet.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+      packet.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+    }
+    rtcIntersect16(valid, scene, &context, &packet);
+    for (int i = 0; i < n; ++i) emit(begin + size_t(i), packet, i);
+  }
+}
+
 struct PointQueryState {
   const Box3f* box;
   const std::vector<Vec3f>* positions;
@@ -214,47 +235,23 @@ void TracedScene::occluded(const Ray* rays, size_t count, uint8_t* occluded) con
 }
 
 void TracedScene::intersect(const Ray* rays, size_t count, float* t_hit, uint32_t* triangle) const {
-  RTCIntersectContext context;
-  init_context(context, true);
-  alignas(64) RTCRayHit16 packet;
-  alignas(64) int valid[kPacket];
-  for (size_t begin = 0; begin < count; begin += kPacket) {
-    int n = fill_packet(rays + begin, count - begin, packet.ray, valid);
-    for (size_t i = 0; i < kPacket; ++i) {
-      packet.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
-      packet.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
-    }
-    rtcIntersect16(valid, impl_->scene, &context, &packet);
-    for (int i = 0; i < n; ++i) {
-      bool hit = packet.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
-      t_hit[begin + size_t(i)] = hit ? packet.ray.tfar[i] : INFINITY;
-      if (triangle) triangle[begin + size_t(i)] = hit ? packet.hit.primID[i] : UINT32_MAX;
-    }
-  }
+  intersect_packets(impl_->scene, rays, count, [&](size_t k, const RTCRayHit16& packet, int i) {
+    bool hit = packet.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
+    t_hit[k] = hit ? packet.ray.tfar[i] : INFINITY;
+    if (triangle) triangle[k] = hit ? packet.hit.primID[i] : UINT32_MAX;
+  });
 }
 
 void TracedScene::intersect_hits(const Ray* rays, size_t count, RayHit* hits) const {
-  RTCIntersectContext context;
-  init_context(context, true);
-  alignas(64) RTCRayHit16 packet;
-  alignas(64) int valid[kPacket];
-  for (size_t begin = 0; begin < count; begin += kPacket) {
-    int n = fill_packet(rays + begin, count - begin, packet.ray, valid);
-    for (size_t i = 0; i < kPacket; ++i) {
-      packet.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
-      packet.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
-    }
-    rtcIntersect16(valid, impl_->scene, &context, &packet);
-    for (int i = 0; i < n; ++i) {
-      RayHit& h = hits[begin + size_t(i)];
-      h = RayHit();
-      if (packet.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) continue;
-      h.t = packet.ray.tfar[i];
-      h.triangle = packet.hit.primID[i];
-      h.u = packet.hit.u[i];
-      h.v = packet.hit.v[i];
-    }
-  }
+  intersect_packets(impl_->scene, rays, count, [&](size_t k, const RTCRayHit16& packet, int i) {
+    RayHit& h = hits[k];
+    h = RayHit();
+    if (packet.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) return;
+    h.t = packet.ray.tfar[i];
+    h.triangle = packet.hit.primID[i];
+    h.u = packet.hit.u[i];
+    h.v = packet.hit.v[i];
+  });
 }
 
 void TracedScene::triangles_near(const Box3f& box, const std::function<bool(uint32_t)>& visit) const {
