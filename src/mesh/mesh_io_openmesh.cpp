@@ -21,6 +21,7 @@
 
 #include "core/error.h"
 #include "mesh/mesh_io.h"
+#include "mesh/obj_vertex_lines.h"
 
 namespace aobox {
 
@@ -257,25 +258,29 @@ class OpenMeshLogCapture {
 // that path only, find the first such line to name it.
 std::string find_bad_obj_vertex_line(const std::string& path) {
   std::ifstream in(path);
-  std::string line;
-  size_t number = 0;
-  while (std::getline(in, line)) {
-    ++number;
-    if (line.size() < 2 || line[0] != 'v' || (line[1] != ' ' && line[1] != '\t')) continue;
-    std::istringstream fields(line.substr(2));
+  std::string bad;
+  for_each_obj_vertex_line(in, [&](size_t number, std::istringstream& fields) {
     std::string token;
     int parsed = 0;
     for (; parsed < 3 && fields >> token; ++parsed) {
       char* end = nullptr;
       double value = std::strtod(token.c_str(), &end);
-      if (end != token.c_str() + token.size())
-        return "line " + std::to_string(number) + ": vertex coordinate '" + token + "' is not a number";
-      if (!std::isfinite(value))
-        return "line " + std::to_string(number) + ": vertex has a non-finite coordinate (" + token + ")";
+      if (end != token.c_str() + token.size()) {
+        bad = "line " + std::to_string(number) + ": vertex coordinate '" + token + "' is not a number";
+        return false;
+      }
+      if (!std::isfinite(value)) {
+        bad = "line " + std::to_string(number) + ": vertex has a non-finite coordinate (" + token + ")";
+        return false;
+      }
     }
-    if (parsed < 3) return "line " + std::to_string(number) + ": vertex has fewer than 3 coordinates";
-  }
-  return {};
+    if (parsed < 3) {
+      bad = "line " + std::to_string(number) + ": vertex has fewer than 3 coordinates";
+      return false;
+    }
+    return true;
+  });
+  return bad;
 }
 
 // True when strtod reads all of `token` and the value is finite.

@@ -8,6 +8,7 @@
 
 #include "core/error.h"
 #include "mesh/mesh_io.h"
+#include "mesh/obj_vertex_lines.h"
 
 namespace aobox {
 
@@ -15,18 +16,12 @@ namespace {
 
 // The value of every `v` line of an OBJ: its fourth number (r of
 // `v x y z r g b`). OpenMesh's OBJ reader hands vertex colours only for
-// vertices that faces use, so the lines are read here, in file order, which is
-// the order read_mesh numbers vertices in.
+// vertices that faces use, so the lines are read here, in file order.
 std::vector<float> read_obj_vertex_red(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw file_error(ErrorCode::io, path, "cannot be opened for reading");
   std::vector<float> red;
-  std::string line;
-  size_t number = 0;
-  while (std::getline(in, line)) {
-    ++number;
-    if (line.size() < 2 || line[0] != 'v' || (line[1] != ' ' && line[1] != '\t')) continue;
-    std::istringstream fields(line.substr(2));
+  for_each_obj_vertex_line(in, [&](size_t number, std::istringstream& fields) {
     std::string token;
     std::vector<double> numbers;
     while (numbers.size() < 6 && fields >> token) {
@@ -40,7 +35,8 @@ std::vector<float> read_obj_vertex_red(const std::string& path) {
                        "line " + std::to_string(number) + ": vertex " + std::to_string(red.size()) +
                            " has no colour ('v x y z r g b' expected, r = accessibility); not a bake?");
     red.push_back(float(numbers[3]));
-  }
+    return true;
+  });
   return red;
 }
 
