@@ -191,14 +191,57 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
   stats.box_tests += octree.box_tests();
   stats.seconds_octree = clock.seconds();
 
-  // --- Phase 2: gather corners over the mesh neighbourhood --------------------
+  // --- Phase 2: records -----------------------------------------------------------
+  // Results are shared over the mesh neighbourhood: "records" (points of
+  // locally largest priority within `near_record_rings` rings, an independent
+  // set) are computed in full first; every other point then interpolates its
+  // records when they agree, and is computed in full itself where they do not
+  // (creases, contacts, rims). Only computed points gather corners.
+  clock.restart();
+  std::vector<uint8_t> is_record(n, 0);
+  const int record_rings = options.near_share_rings > 0 ? std::max(1, options.near_record_rings) : 0;
+  {
+    auto priority = [](size_t p) { return mix64(uint64_t(p) * 0x9e3779b97f4a7c15ull + 1); };
+    std::vector<uint64_t> best(n), next(n);
+    for (size_t p = 0; p < n; ++p) best[p] = octree.leaf_of(p) == UINT32_MAX ? 0 : priority(p);
+    const std::vector<uint64_t> own = best;
+    for (int ring = 0; ring < record_rings; ++ring) {
+      parallel_for(n, 4096, [&](size_t b, size_t e) {
+        for (size_t p = b; p < e; ++p) {
+          uint64_t m = best[p];
+          for (uint32_t i = points.neighbor_offsets[p]; i < points.neighbor_offsets[p + 1]; ++i)
+            m = std::max(m, best[points.neighbors[i]]);
+          next[p] = m;
+        }
+      });
+      best.swap(next);
+    }
+    for (size_t p = 0; p < n; ++p) is_record[p] = octree.leaf_of(p) != UINT32_MAX && own[p] == best[p];
+  }
+
+
+  // --- Phase 3: gather corners over the mesh neighbourhood --------------------
   // For each point, the corners of its own box and of its neighbours' boxes,
   // each with the tent weight of the box it came from; only corners in front
-  // of the point's tangent plane.
-  clock.restart();
-  std::vector<uint32_t> use_offsets;
+  // of the point's tangent plane. Gathered in two passes (records, then the
+  // points that cannot interpolate); a pass adds buffers for the corners no
+  // earlier pass used.
+  std::vector<uint32_t> use_offsets(n + 1, 0);
   std::vector<CornerUse> uses;
-  build_csr(n, use_offsets, uses, [&](size_t p, std::vector<CornerUse>& out) {
+  std::vector<uint64_t> keys;   // lattice key of each buffer
+  std::vector<Buffer> buffers;
+  float root_size = octree.leaves().empty() ? 1.0f : octree.leaf_size({0, 0, 0, 0});
+  uint32_t shallowest_leaf = AmbientOctree::kMaxDepth;
+  for (const auto& leaf : octree.leaves()) shallowest_leaf = std::min(shallowest_leaf, leaf.depth);
+  // A point reads a corner at most a gathering box's diagonal away, and no
+  // box is larger than the octree's largest leaf; with a maximum distance,
+  // buffer rays go that much further than D.
+  const float t_far = bounded ? max_distance + 2.0f * kSqrt3 * root_size / float(1u << shallowest_leaf) : INFINITY;
+  auto gather_for = [&](const std::function<bool(size_t)>& pick) {
+    std::vector<uint32_t> pass_offsets;
+    std::vector<CornerUse> pass_uses;
+    build_csr(n, pass_offsets, pass_uses, [&](size_t p, std::vector<CornerUse>& out) {
+      if (!pick(p)) return;
     uint32_t own = octree.leaf_of(p);
     if (own == UINT32_MAX) return;
     const Vec3f& x = points.position[p];
@@ -229,61 +272,75 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
         if (!seen) out.push_back({key, w, leaf.depth});
       }
     }
-  });
-
-  // Buffers: one per distinct corner key, in key order.
-  std::vector<uint64_t> keys(uses.size());
-  for (size_t i = 0; i < uses.size(); ++i) keys[i] = uses[i].key;
-  tbb::parallel_sort(keys.begin(), keys.end());
-  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
-  std::vector<Buffer> buffers(keys.size());
-  std::vector<uint32_t> deepest(keys.size(), 0), shallowest(keys.size(), AmbientOctree::kMaxDepth);
-  parallel_for(uses.size(), 4096, [&](size_t b, size_t e) {
-    for (size_t i = b; i < e; ++i)
-      uses[i].key = uint64_t(std::lower_bound(keys.begin(), keys.end(), uses[i].key) - keys.begin());
-  });
-  for (const CornerUse& u : uses) {
-    deepest[u.key] = std::max(deepest[u.key], u.depth);
-    shallowest[u.key] = std::min(shallowest[u.key], u.depth);
-  }
-  // One entry per buffer and point: a corner reached through boxes of two
-  // sizes adds both tents, so the evaluation reads each buffer once.
-  {
+    });
+    // New buffers: the distinct keys not yet known, appended in key order.
+    std::vector<uint64_t> fresh(pass_uses.size());
+    parallel_for(pass_uses.size(), 4096, [&](size_t b, size_t e) {
+      for (size_t i = b; i < e; ++i) fresh[i] = pass_uses[i].key;
+    });
+    tbb::parallel_sort(fresh.begin(), fresh.end());
+    fresh.erase(std::unique(fresh.begin(), fresh.end()), fresh.end());
+    std::vector<uint64_t> known = keys;  // sorted per pass; searched below
+    std::vector<uint32_t> known_index(known.size());
+    for (size_t i = 0; i < known.size(); ++i) known_index[i] = uint32_t(i);
+    std::sort(known_index.begin(), known_index.end(), [&](uint32_t x, uint32_t y) { return known[x] < known[y]; });
+    std::sort(known.begin(), known.end());
+    fresh.erase(std::remove_if(fresh.begin(), fresh.end(),
+                               [&](uint64_t k) { return std::binary_search(known.begin(), known.end(), k); }),
+                fresh.end());
+    size_t first_new = keys.size();
+    keys.insert(keys.end(), fresh.begin(), fresh.end());
+    buffers.resize(keys.size());
+    parallel_for(pass_uses.size(), 4096, [&](size_t b, size_t e) {
+      for (size_t i = b; i < e; ++i) {
+        uint64_t key = pass_uses[i].key;
+        auto it = std::lower_bound(known.begin(), known.end(), key);
+        pass_uses[i].key = (it != known.end() && *it == key)
+                               ? uint64_t(known_index[size_t(it - known.begin())])
+                               : uint64_t(first_new + size_t(std::lower_bound(fresh.begin(), fresh.end(), key) -
+                                                              fresh.begin()));
+      }
+    });
+    // Rays start rho x the smallest box using the corner in the pass that
+    // made it; a later, smaller user reads it through a longer near radius.
+    std::vector<uint32_t> deepest(fresh.size(), 0);
+    for (const CornerUse& u : pass_uses)
+      if (u.key >= first_new) deepest[u.key - first_new] = std::max(deepest[u.key - first_new], u.depth);
+    for (size_t k = 0; k < fresh.size(); ++k) {
+      Buffer& buf = buffers[first_new + k];
+      buf.position = octree.corner_position(fresh[k]);
+      buf.t_start = rho * root_size / float(1u << deepest[k]);
+      buf.t_far = t_far;
+    }
+    // One entry per buffer and point: a corner reached through boxes of two
+    // sizes adds both tents, so the evaluation reads each buffer once. The
+    // pass's points join the uses of earlier passes.
     std::vector<uint32_t> merged_offsets;
     std::vector<CornerUse> merged;
     build_csr(n, merged_offsets, merged, [&](size_t p, std::vector<CornerUse>& out) {
+      if (!pick(p)) {
+        out.insert(out.end(), uses.begin() + use_offsets[p], uses.begin() + use_offsets[p + 1]);
+        return;
+      }
       size_t first = out.size();
-      for (uint32_t u = use_offsets[p]; u < use_offsets[p + 1]; ++u) {
+      for (uint32_t u = pass_offsets[p]; u < pass_offsets[p + 1]; ++u) {
         bool found = false;
         for (size_t k = first; k < out.size() && !found; ++k)
-          if (out[k].key == uses[u].key) {
-            out[k].weight += uses[u].weight;
-            out[k].depth = std::max(out[k].depth, uses[u].depth);
+          if (out[k].key == pass_uses[u].key) {
+            out[k].weight += pass_uses[u].weight;
+            out[k].depth = std::max(out[k].depth, pass_uses[u].depth);
             found = true;
           }
-        if (!found) out.push_back(uses[u]);
+        if (!found) out.push_back(pass_uses[u]);
       }
     });
     uses.swap(merged);
     use_offsets.swap(merged_offsets);
-  }
-  float root_size = octree.leaves().empty() ? 1.0f : octree.leaf_size({0, 0, 0, 0});
-  for (size_t b = 0; b < keys.size(); ++b) {
-    buffers[b].position = octree.corner_position(keys[b]);
-    buffers[b].t_start = rho * root_size / float(1u << deepest[b]);
-    // A point reads a corner at most a gathering box's diagonal away.
-    float reach = 2.0f * kSqrt3 * root_size / float(1u << shallowest[b]);
-    buffers[b].t_far = bounded ? max_distance + reach : INFINITY;
-  }
-  stats.buffers = buffers.size();
+  };
+  gather_for([&](size_t p) { return is_record[p] != 0; });
   stats.seconds_gather = clock.seconds();
 
-  // --- Phase 3: near-field records ---------------------------------------------
-  // Near fields are shared over the mesh neighbourhood: "records" (points of
-  // locally largest priority within `near_record_rings` rings, an independent
-  // set) trace theirs; after the buffers, every other point interpolates its
-  // records' near-field factor A / A_far when they agree, and traces its own
-  // near field where they do not (creases, contacts) or where it has none.
+  // --- Phase 4: near fields of the records ---------------------------------------
   clock.restart();
   std::vector<uint64_t> near_blocked(n * size_t(W), 0);   // near rays that hit
   std::vector<uint64_t> hemisphere(n * size_t(W), 0);     // cells with n.F > 0
@@ -297,27 +354,6 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
         if (pick(p)) cells.hemisphere_mask(points.normal[p], &hemisphere[p * size_t(W)]);
     });
   };
-  std::vector<uint8_t> is_record(n, 0);
-  const int record_rings = options.near_share_rings > 0 ? std::max(1, options.near_record_rings) : 0;
-  {
-    auto priority = [](size_t p) { return mix64(uint64_t(p) * 0x9e3779b97f4a7c15ull + 1); };
-    std::vector<uint64_t> best(n), next(n);
-    for (size_t p = 0; p < n; ++p) best[p] = octree.leaf_of(p) == UINT32_MAX ? 0 : priority(p);
-    const std::vector<uint64_t> own = best;
-    for (int ring = 0; ring < record_rings; ++ring) {
-      parallel_for(n, 4096, [&](size_t b, size_t e) {
-        for (size_t p = b; p < e; ++p) {
-          uint64_t m = best[p];
-          for (uint32_t i = points.neighbor_offsets[p]; i < points.neighbor_offsets[p + 1]; ++i)
-            m = std::max(m, best[points.neighbors[i]]);
-          next[p] = m;
-        }
-      });
-      best.swap(next);
-    }
-    for (size_t p = 0; p < n; ++p) is_record[p] = octree.leaf_of(p) != UINT32_MAX && own[p] == best[p];
-  }
-
   // The near radius reaches past what every corner's buffer skips.
   auto near_radius = [&](size_t p) {
     float r_near = 0;
@@ -464,7 +500,7 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
   trace_near_of("near field", [&](size_t p) { return is_record[p] != 0; });
   stats.seconds_near = clock.seconds();
 
-  // --- Phase 4: lazy buffers ---------------------------------------------------
+  // --- Phase 5: lazy buffers ---------------------------------------------------
   // A cell is traced only if some point that uses the buffer has it in its
   // hemisphere and open in its near field, and only once: the buffers are
   // traced in two passes, first for the records, then for the points that
@@ -573,7 +609,7 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
   trace_buffers_for("buffers", [&](size_t p) { return is_record[p] != 0; });
   stats.seconds_buffers = clock.seconds();
 
-  // --- Phase 5: evaluate each point with its own normal ---------------------------
+  // --- Phase 6: evaluate each point with its own normal ---------------------------
   // A = sum_k max(0, n.F_k) near_k sum_j w_j V_jk / sum_k max(0, n.F_k): the
   // normalisation makes an unoccluded point read exactly 1.
   clock.restart();
@@ -650,7 +686,7 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
   // different sizes meet: the factor depends on where the near radius puts
   // the split between near and far, which changes with the box size.)
   std::vector<uint8_t> shared(n, 0);
-  std::vector<float> shared_value(n, 1.0f), shared_open(n, 1.0f);
+  std::vector<float> shared_value(n, 1.0f), shared_open(n, 1.0f), shared_radius(n, 0.0f);
   // Cosine-weighted fraction of a record's hemisphere its near field leaves open.
   auto compute_near_open_fraction = [&](size_t q) {
     const uint64_t* hemi = &hemisphere[q * size_t(W)];
@@ -664,10 +700,13 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
     }
     return total > 0 ? float(open / total) : 1.0f;
   };
-  std::vector<float> record_open(n, 1.0f);
+  std::vector<float> record_open(n, 1.0f), record_radius(n, 0.0f);
   parallel_for(n, 1024, [&](size_t b, size_t e) {
     for (size_t q = b; q < e; ++q)
-      if (is_record[q] && octree.leaf_of(q) != UINT32_MAX) record_open[q] = compute_near_open_fraction(q);
+      if (is_record[q] && octree.leaf_of(q) != UINT32_MAX) {
+        record_open[q] = compute_near_open_fraction(q);
+        record_radius[q] = near_radius(q);
+      }
   });
   const float share_cos = std::cos(std::clamp(options.near_share_degrees, 0.0f, 90.0f) * kPi / 180.0f);
   const int share_rings = options.near_share_rings;
@@ -697,6 +736,7 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
         frontier.swap(next_frontier);
       }
       double wsum = 0, vsum = 0, osum = 0;
+      float radius = 0;  // the records' largest near radius: what their open fraction was measured over
       float lo = INFINITY, hi = -INFINITY;
       int agreeing = 0;
       Vec3f around;
@@ -707,6 +747,7 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
         wsum += w;
         vsum += w * result[q];
         osum += w * record_open[q];
+        radius = std::fmax(radius, record_radius[q]);
         ++agreeing;
         lo = std::fmin(lo, result[q]);
         hi = std::fmax(hi, result[q]);
@@ -722,6 +763,7 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
         shared[p] = 1;
         shared_value[p] = float(vsum / wsum);
         shared_open[p] = float(osum / wsum);
+        shared_radius[p] = radius;
       }
     }
   });
@@ -740,7 +782,7 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
         if (!shared[p]) continue;
         const Vec3f& nrm = points.normal[p];
         Vec3f origin = offset_ray_origin(points.position[p], nrm, frame.radius);
-        float r_near = near_radius(p);
+        float r_near = shared_radius[p];
         Vec3f t, bt;
         orthonormal_basis(nrm, t, bt);
         HashStream rng(hash_combine(options.seed ^ 0x5eedull, p));
@@ -772,6 +814,14 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
   auto own_near = [&](size_t p) {
     return !is_record[p] && !shared[p] && octree.leaf_of(p) != UINT32_MAX;
   };
+  gather_for(own_near);
+  // The new buffers start untraced and undecided.
+  open_bits.resize(buffers.size() * size_t(W), 0);
+  traced_bits.resize(buffers.size() * size_t(W), 0);
+  if (bounded) hit_offset.resize(buffers.size() * size_t(cell_count));
+  inside_decided.resize(buffers.size(), 0);
+  stats.seconds_gather += clock.seconds();
+  clock.restart();
   make_hemispheres(own_near);
   trace_near_of("near field", own_near);
   stats.seconds_near += clock.seconds();
@@ -782,6 +832,7 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
   evaluate_of("evaluate", own_near);
   for (size_t p = 0; p < n; ++p)
     if (shared[p]) result[p] = shared_value[p];
+  stats.buffers = buffers.size();
   stats.cells_traced = cells_traced;
   stats.rays_buffer = cells_traced;
   stats.cells_possible = uint64_t(buffers.size()) * uint64_t(cell_count);
@@ -792,7 +843,7 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
   stats.box_tests += box_tests;
   stats.seconds_evaluate += clock.seconds();
 
-  // --- Phase 6: fallback -----------------------------------------------------------
+  // --- Phase 7: fallback -----------------------------------------------------------
   clock.restart();
   std::vector<uint32_t> fallback;
   for (size_t p = 0; p < n; ++p)
