@@ -10,34 +10,23 @@
 // output folder.
 #include <gtest/gtest.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cstdint>
 #include <cstring>
-#include <fstream>
 #include <limits>
 #include <random>
-#include <sstream>
 #include <string>
 #include <vector>
 
+#include "cli_support.h"
 #include "scenes.h"
 
 namespace {
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-bool exists(const std::string& path) {
-  struct stat st {};
-  return ::stat(path.c_str(), &st) == 0;
-}
+using aobox::test::CliRun;
+using aobox::test::slurp;
 
 template <typename T>
 std::string bytes(const T& value) {
@@ -77,10 +66,6 @@ std::string binary_stl(uint32_t claimed, int triangles, float bad = 0.0f) {
   return s;
 }
 
-struct CliRun {
-  int exit_code = -1;
-  std::string err;
-};
 
 class BadInput : public ::testing::Test {
  protected:
@@ -97,15 +82,7 @@ class BadInput : public ::testing::Test {
     std::system(cmd.c_str());
   }
 
-  CliRun run(const std::string& args) {
-    std::string err_file = dir + "/stderr.txt";
-    std::string cmd = std::string(AOBOX_BIN) + " " + args + " > /dev/null 2> " + err_file + " < /dev/null";
-    int status = std::system(cmd.c_str());
-    CliRun r;
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.err = slurp(err_file);
-    return r;
-  }
+  CliRun run(const std::string& args) { return aobox::test::run_aobox(AOBOX_BIN, dir, args); }
   std::string input(const std::string& name, const std::string& content) {
     std::string path = in_dir + "/" + name;
     aobox::test::write_text(path, content);
