@@ -42,11 +42,11 @@ constexpr float kMinWeight = 1e-4f;
 // The near-field emptiness test gives up (and traces) after this many BVH
 // nodes: on a scan it is rarely empty, and a long search costs more than rays.
 constexpr uint32_t kNearTestNodes = 64;
-// Shared near fields need records around the point: the length of the mean of
-// their unit tangent directions at most this (1 = all on one side).
+// Interpolating from records needs records around the point: the length of
+// the mean of their unit tangent directions at most this (1 = all on one side).
 constexpr float kShareMaxOneSided = 0.7f;
 // Probes a sharing point traces itself, and how far their open fraction may
-// differ from the records' (about 2.5 standard deviations of 16 probes at 0.5).
+// differ from the records' (about 2 standard deviations of 8 probes at 0.5).
 constexpr uint32_t kShareProbes = 8;
 constexpr float kShareProbeTolerance = 0.35f;
 
@@ -219,7 +219,6 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
     for (size_t p = 0; p < n; ++p) is_record[p] = octree.leaf_of(p) != UINT32_MAX && own[p] == best[p];
   }
 
-
   // --- Phase 3: gather corners over the mesh neighbourhood --------------------
   // For each point, the corners of its own box and of its neighbours' boxes,
   // each with the tent weight of the box it came from; only corners in front
@@ -337,23 +336,15 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
     uses.swap(merged);
     use_offsets.swap(merged_offsets);
   };
-  gather_for([&](size_t p) { return is_record[p] != 0; });
+  auto record = [&](size_t p) { return is_record[p] != 0; };
+  gather_for(record);
   stats.seconds_gather = clock.seconds();
 
   // --- Phase 4: near fields of the records ---------------------------------------
   clock.restart();
   std::vector<uint64_t> near_blocked(n * size_t(W), 0);   // near rays that hit
   std::vector<uint64_t> hemisphere(n * size_t(W), 0);     // cells with n.F > 0
-  std::vector<uint8_t> near_done(n, 0);                   // near field known (traced or empty)
   std::atomic<uint64_t> rays_near{0}, rays_segment{0}, empty_count{0}, box_tests{0};
-  // Hemisphere masks of the points that trace (records now, points that
-  // cannot share later); a point that shares never needs one.
-  auto make_hemispheres = [&](const std::function<bool(size_t)>& pick) {
-    parallel_for(n, 1024, [&](size_t b, size_t e) {
-      for (size_t p = b; p < e; ++p)
-        if (pick(p)) cells.hemisphere_mask(points.normal[p], &hemisphere[p * size_t(W)]);
-    });
-  };
   // The near radius reaches past what every corner's buffer skips.
   auto near_radius = [&](size_t p) {
     float r_near = 0;
@@ -387,14 +378,16 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
   };
 
   // Traces p's near field into near_blocked (and drops corners hidden from p).
+  // Makes p's hemisphere mask first: only points that trace need one (records,
+  // then the points that cannot interpolate).
   auto trace_near = [&](size_t p, std::vector<Ray>& rays, std::vector<int>& ray_cell, std::vector<uint8_t>& hit,
                         std::vector<uint8_t>& refine, std::vector<uint8_t>& hit_block, uint64_t& local_near,
                         uint64_t& local_segment, uint64_t& local_empty, uint64_t& local_tests) {
     const Vec3f& nrm = points.normal[p];
+    cells.hemisphere_mask(nrm, &hemisphere[p * size_t(W)]);
     const uint64_t* hemi = &hemisphere[p * size_t(W)];
     uint64_t* blocked = &near_blocked[p * size_t(W)];
     const Vec3f& x = points.position[p];
-    near_done[p] = 1;
     float r_near = near_radius(p);
     float offset = ray_offset_distance(x, frame.radius);
     ++local_tests;
@@ -496,15 +489,14 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
       counter.add(e - b);
     });
   };
-  make_hemispheres([&](size_t p) { return is_record[p] != 0; });
-  trace_near_of("near field", [&](size_t p) { return is_record[p] != 0; });
+  trace_near_of("near field", record);
   stats.seconds_near = clock.seconds();
 
   // --- Phase 5: lazy buffers ---------------------------------------------------
   // A cell is traced only if some point that uses the buffer has it in its
   // hemisphere and open in its near field, and only once: the buffers are
   // traced in two passes, first for the records, then for the points that
-  // could not share a near field (points that share need no buffer at all).
+  // could not interpolate (points that interpolate need no buffer at all).
   std::vector<uint64_t> open_bits(buffers.size() * size_t(W), 0);
   std::vector<uint64_t> traced_bits(buffers.size() * size_t(W), 0);
   std::vector<Vec3f> hit_offset(bounded ? buffers.size() * size_t(cell_count) : 0);
@@ -606,7 +598,7 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
     });
   };
   clock.restart();
-  trace_buffers_for("buffers", [&](size_t p) { return is_record[p] != 0; });
+  trace_buffers_for("buffers", record);
   stats.seconds_buffers = clock.seconds();
 
   // --- Phase 6: evaluate each point with its own normal ---------------------------
@@ -822,7 +814,6 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
   inside_decided.resize(buffers.size(), 0);
   stats.seconds_gather += clock.seconds();
   clock.restart();
-  make_hemispheres(own_near);
   trace_near_of("near field", own_near);
   stats.seconds_near += clock.seconds();
   clock.restart();

@@ -258,7 +258,7 @@ bool TriangleBvh::any_above_horizon(const Vec3f& p, const Vec3f& n, float radius
     for (uint32_t i = node.first; i < node.first + node.count; ++i) {
       const auto& tri = triangles_[order_[i]];
       const Vec3f &a = positions_[tri[0]], &b = positions_[tri[1]], &c = positions_[tri[2]];
-      if (cross(b - a, c - a) == Vec3f()) continue;  // zero area: occludes nothing
+      if (normals_[order_[i]] == Vec3f()) continue;  // zero area: occludes nothing
       Vec3f poly[16] = {a, b, c};
       int m = clip_polygon_to_box(poly, 3, region);
       if (m == 0) continue;
