@@ -110,13 +110,14 @@ BakeSummary run_bake(const BakeJob& job) {
     mesh = subdivide(mesh, job.subdivision, &summary.subdivision, job.input);
     summary.seconds.subdivide = subdivide_clock.seconds();
   }
-  summary.check = check_mesh(mesh);
-  std::vector<Vec3f> normals = vertex_normals(mesh);
+  std::vector<Vec3f> normals;
+  VertexRings rings;
+  summary.check = check_mesh(mesh, &normals, &rings);
   summary.seconds.load = clock.seconds() - summary.seconds.subdivide;
 
   clock.restart();
   std::unique_ptr<TracedScene> scene = TracedScene::build(mesh, triangulate(mesh));
-  SamplePoints points = vertex_points(mesh, normals, scene->frame());
+  SamplePoints points = vertex_points(mesh, normals, scene->frame(), std::move(rings));
   summary.seconds.build = clock.seconds();
 
   clock.restart();

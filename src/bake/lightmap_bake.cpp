@@ -149,8 +149,8 @@ BakeSummary run_lightmap_bake(const BakeJob& job) {
     summary.seconds.subdivide = subdivide_clock.seconds();
   }
   mesh = lightmap_layout(std::move(mesh), job.input, lo, ls);
-  summary.check = check_mesh(mesh);
-  std::vector<Vec3f> normals = vertex_normals(mesh);
+  std::vector<Vec3f> normals;
+  summary.check = check_mesh(mesh, &normals);
   summary.seconds.load = clock.seconds() - summary.seconds.subdivide;
 
   clock.restart();

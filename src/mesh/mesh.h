@@ -40,6 +40,11 @@ struct Mesh {
   Box3d bounds() const;
 };
 
+// The local corner after / before corner k of an n-corner face; no integer
+// division, which showed in per-corner loops over large meshes.
+inline uint32_t next_in_face(uint32_t k, uint32_t n) { return k + 1 == n ? 0 : k + 1; }
+inline uint32_t prev_in_face(uint32_t k, uint32_t n) { return k == 0 ? n - 1 : k - 1; }
+
 // Triangles for tracing, each remembering the polygon it came from.
 struct Triangulation {
   std::vector<std::array<uint32_t, 3>> triangles;

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "mesh/mesh.h"
+#include "mesh/mesh_adjacency.h"
 
 namespace aobox {
 
@@ -44,6 +45,9 @@ std::vector<Vec3f> vertex_normals(const Mesh& mesh, size_t* without_normal = nul
 // Polygon normal by Newell's method; its length is twice the polygon's area.
 Vec3d face_area_normal(const Mesh& mesh, size_t face);
 
-MeshCheck check_mesh(const Mesh& mesh);
+// Also hands out, when asked, what the checks compute on the way and a vertex
+// bake needs again: `normals` = vertex_normals(mesh), `rings` =
+// vertex_rings(mesh) (for vertex_points), each for less than computing it anew.
+MeshCheck check_mesh(const Mesh& mesh, std::vector<Vec3f>* normals = nullptr, VertexRings* rings = nullptr);
 
 }  // namespace aobox

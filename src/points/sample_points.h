@@ -8,6 +8,7 @@
 
 #include "core/vec.h"
 #include "mesh/mesh.h"
+#include "mesh/mesh_adjacency.h"
 #include "tracing/scene.h"
 
 namespace aobox {
@@ -26,5 +27,8 @@ struct SamplePoints {
 // One point per vertex: its position, its normal, its one-ring, and the mean
 // length of its incident edges (0 for an isolated vertex).
 SamplePoints vertex_points(const Mesh& mesh, const std::vector<Vec3f>& normals, const SceneFrame& frame);
+// The same with the one-rings given: vertex_rings(mesh), e.g. from check_mesh.
+SamplePoints vertex_points(const Mesh& mesh, const std::vector<Vec3f>& normals, const SceneFrame& frame,
+                           VertexRings rings);
 
 }  // namespace aobox

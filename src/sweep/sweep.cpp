@@ -295,8 +295,10 @@ SweepResult run_sweep(const SweepOptions& options) {
   SweepSamples samples;
   samples.texels = options.lightmap.texels > 0;
   if (samples.texels) mesh = lightmap_layout(std::move(mesh), options.mesh_path, options.lightmap, r.lightmap);
-  MeshCheck check = check_mesh(mesh);
-  std::vector<Vec3f> normals = vertex_normals(mesh);
+  // Vertex sweeps take the one-rings from the check too; lightmap sweeps make no vertex points.
+  std::vector<Vec3f> normals;
+  VertexRings rings;
+  MeshCheck check = check_mesh(mesh, &normals, samples.texels ? nullptr : &rings);
   r.load_seconds = clock.seconds() - r.subdivide_seconds;
   r.vertices = check.vertices;
   r.faces = check.faces;
@@ -310,7 +312,7 @@ SweepResult run_sweep(const SweepOptions& options) {
     r.inside_rays_traced = uint64_t(options.lightmap.inside_rays) * samples.units();
   } else {
     samples.vertex_scene = TracedScene::build(mesh, triangulate(mesh));
-    samples.vertex_points = vertex_points(mesh, normals, samples.vertex_scene->frame());
+    samples.vertex_points = vertex_points(mesh, normals, samples.vertex_scene->frame(), std::move(rings));
   }
   r.build_seconds = clock.seconds();
   const TracedScene& scene = samples.scene();
