@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstring>
 #include <memory>
+#include <vector>
 
 #include "core/error.h"
 #include "mesh/mesh_io.h"
@@ -23,10 +24,34 @@ struct FileCloser {
 };
 using FilePtr = std::unique_ptr<std::FILE, FileCloser>;
 
-template <typename T>
-void put(std::FILE* f, T value) {
-  std::fwrite(&value, sizeof(T), 1, f);  // x86-64 is little-endian, as declared in the header
-}
+// Binary records are assembled in a buffer and handed to stdio a block at a
+// time: one fwrite per scalar (each taking the FILE lock) was most of the
+// time to write a large mesh.
+class BinaryBlocks {
+ public:
+  explicit BinaryBlocks(std::FILE* f) : f_(f) {}
+
+  template <typename T>
+  void put(T value) {  // x86-64 is little-endian, as declared in the header
+    if (used_ + sizeof(T) > block_.size()) {
+      flush();
+      block_.resize(kBlockBytes);  // on first use only: ascii files need no block
+    }
+    std::memcpy(block_.data() + used_, &value, sizeof(T));
+    used_ += sizeof(T);
+  }
+
+  void flush() {
+    if (used_ > 0) std::fwrite(block_.data(), 1, used_, f_);
+    used_ = 0;
+  }
+
+ private:
+  static constexpr size_t kBlockBytes = 1 << 20;
+  std::FILE* f_;
+  std::vector<char> block_;
+  size_t used_ = 0;
+};
 
 // `ao` empty: a plain mesh (positions, normals, faces), no value and no colour.
 void write_ply(std::FILE* f, const Mesh& mesh, const std::vector<Vec3f>& normals, const std::vector<float>& ao,
@@ -41,13 +66,16 @@ void write_ply(std::FILE* f, const Mesh& mesh, const std::vector<Vec3f>& normals
                mesh.vertex_count(),
                baked ? "property float ao\nproperty uchar red\nproperty uchar green\nproperty uchar blue\n" : "",
                mesh.face_count());
+  BinaryBlocks binary(f);
   for (size_t v = 0; v < mesh.vertex_count(); ++v) {
     const Vec3d& p = mesh.positions[v];
     const Vec3f& n = normals[v];
-    if (options.ascii)
+    if (options.ascii) {
       std::fprintf(f, "%.9g %.9g %.9g %.7g %.7g %.7g", float(p.x), float(p.y), float(p.z), n.x, n.y, n.z);
-    else
-      put(f, float(p.x)), put(f, float(p.y)), put(f, float(p.z)), put(f, n.x), put(f, n.y), put(f, n.z);
+    } else {
+      binary.put(float(p.x)), binary.put(float(p.y)), binary.put(float(p.z));
+      binary.put(n.x), binary.put(n.y), binary.put(n.z);
+    }
     if (baked) {
       unsigned char g = accessibility_to_byte(ao[v]);
       std::array<unsigned char, 3> c =
@@ -55,7 +83,7 @@ void write_ply(std::FILE* f, const Mesh& mesh, const std::vector<Vec3f>& normals
       if (options.ascii)
         std::fprintf(f, " %.7g %u %u %u", ao[v], c[0], c[1], c[2]);
       else
-        put(f, ao[v]), put(f, c[0]), put(f, c[1]), put(f, c[2]);
+        binary.put(ao[v]), binary.put(c[0]), binary.put(c[1]), binary.put(c[2]);
     }
     if (options.ascii) std::fputc('\n', f);
   }
@@ -66,10 +94,11 @@ void write_ply(std::FILE* f, const Mesh& mesh, const std::vector<Vec3f>& normals
       for (uint32_t c = 0; c < k; ++c) std::fprintf(f, " %u", mesh.face_vertices[begin + c]);
       std::fputc('\n', f);
     } else {
-      put(f, uint8_t(k));
-      for (uint32_t c = 0; c < k; ++c) put(f, int32_t(mesh.face_vertices[begin + c]));
+      binary.put(uint8_t(k));
+      for (uint32_t c = 0; c < k; ++c) binary.put(int32_t(mesh.face_vertices[begin + c]));
     }
   }
+  binary.flush();
 }
 
 void write_obj(std::FILE* f, const Mesh& mesh, const std::vector<Vec3f>& normals, const std::vector<float>& ao,
