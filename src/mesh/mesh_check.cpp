@@ -4,7 +4,6 @@
 #include <atomic>
 #include <cstring>
 #include <memory>
-#include <numeric>
 
 #include "core/parallel.h"
 #include "mesh/mesh_adjacency.h"
@@ -70,13 +69,46 @@ size_t count_duplicate_positions(const std::vector<Vec3d>& positions) {
   return duplicates;
 }
 
-uint32_t find_root(std::vector<uint32_t>& parent, uint32_t x) {
-  while (parent[x] != x) {
-    parent[x] = parent[parent[x]];
-    x = parent[x];
+// Connected parts by shared vertices, united from several threads at once. A
+// root is linked under the smaller of two roots with a compare-exchange, so
+// every link points to a smaller index (no cycles) and is never undone: the
+// number of roots left is the number of parts whatever the interleaving.
+class ConcurrentUnionFind {
+ public:
+  explicit ConcurrentUnionFind(size_t count) : parent_(new std::atomic<uint32_t>[count]) {
+    parallel_for(count, 1 << 16, [&](size_t begin, size_t end) {
+      for (size_t i = begin; i < end; ++i) parent_[i].store(uint32_t(i), std::memory_order_relaxed);
+    });
   }
-  return x;
-}
+
+  uint32_t find(uint32_t x) {
+    for (;;) {
+      uint32_t p = parent_[x].load(std::memory_order_relaxed);
+      if (p == x) return x;
+      uint32_t grandparent = parent_[p].load(std::memory_order_relaxed);
+      // Path halving; any ancestor is a valid parent, so a lost race only
+      // leaves a longer path.
+      if (grandparent != p) parent_[x].compare_exchange_weak(p, grandparent, std::memory_order_relaxed);
+      x = grandparent;
+    }
+  }
+
+  void unite(uint32_t a, uint32_t b) {
+    for (;;) {
+      a = find(a);
+      b = find(b);
+      if (a == b) return;
+      if (a < b) std::swap(a, b);
+      uint32_t expected = a;  // still a root, unless another thread linked it first
+      if (parent_[a].compare_exchange_strong(expected, b, std::memory_order_relaxed)) return;
+    }
+  }
+
+  bool is_root(uint32_t x) const { return parent_[x].load(std::memory_order_relaxed) == x; }
+
+ private:
+  std::unique_ptr<std::atomic<uint32_t>[]> parent_;
+};
 
 bool is_degenerate(const Mesh& mesh, size_t face, const Vec3d& area_normal) {
   uint32_t begin = mesh.face_offsets[face], n = mesh.face_size(face);
@@ -209,12 +241,14 @@ MeshCheck check_mesh(const Mesh& mesh, std::vector<Vec3f>* normals_out, VertexRi
   c.degenerate_faces = degenerate;
 
   // Edges from each vertex's sorted far ends: a run of equal ends is the
-  // number of faces on that edge; each edge is counted at its lower vertex.
-  // (Integer counts summed over parallel chunks: the same whatever the split.)
-  // The distinct ends are the vertex's one-ring, counted for rings_out.
+  // number of faces on that edge; each edge is counted, and its ends united,
+  // at its lower vertex. (Integer counts summed over parallel chunks: the
+  // same whatever the split.) The distinct ends are the vertex's one-ring,
+  // counted for rings_out.
   VertexCorners corners(mesh);
   VertexRings rings;
   if (rings_out) rings.offsets.assign(mesh.vertex_count() + 1, 0);
+  ConcurrentUnionFind parts(mesh.vertex_count());
   std::atomic<size_t> boundary{0}, non_manifold{0};
   parallel_for(mesh.vertex_count(), 2048, [&](size_t begin, size_t end) {
     size_t chunk_boundary = 0, chunk_non_manifold = 0;
@@ -227,6 +261,7 @@ MeshCheck check_mesh(const Mesh& mesh, std::vector<Vec3f>* normals_out, VertexRi
         while (j < ends.size() && ends[j] == ends[i]) ++j;
         if (j - i == 1) ++chunk_boundary;
         if (j - i > 2) ++chunk_non_manifold;
+        parts.unite(uint32_t(v), ends[i]);
         i = j;
       }
     }
@@ -235,27 +270,15 @@ MeshCheck check_mesh(const Mesh& mesh, std::vector<Vec3f>* normals_out, VertexRi
   });
   c.boundary_edges = boundary;
   c.non_manifold_edges = non_manifold;
+  for (size_t v = 0; v < mesh.vertex_count(); ++v) {
+    if (corners.count(v) == 0)
+      ++c.unreferenced_vertices;
+    else if (parts.is_root(uint32_t(v)))
+      ++c.components;
+  }
   if (rings_out) {
     fill_vertex_rings(corners, rings);
     *rings_out = std::move(rings);
-  }
-
-  std::vector<uint32_t> parent(mesh.vertex_count());
-  std::iota(parent.begin(), parent.end(), 0u);
-  for (size_t f = 0; f < mesh.face_count(); ++f) {
-    uint32_t begin = mesh.face_offsets[f], n = mesh.face_size(f);
-    for (uint32_t k = 0; k < n; ++k) {
-      uint32_t ra = find_root(parent, mesh.face_vertices[begin + k]);
-      uint32_t rb = find_root(parent, mesh.face_vertices[begin + next_in_face(k, n)]);
-      if (ra != rb) parent[ra] = rb;
-    }
-  }
-  for (size_t v = 0; v < mesh.vertex_count(); ++v) {
-    if (corners.count(v) == 0) {
-      ++c.unreferenced_vertices;
-      continue;
-    }
-    if (find_root(parent, uint32_t(v)) == v) ++c.components;
   }
 
   c.duplicate_vertices = count_duplicate_positions(mesh.positions);
