@@ -35,7 +35,9 @@ enum class TraceMode { single, packet16, stream };
 class TracedScene : public RayQuery {
  public:
   // Builds the BVH (Embree 3, robust mode, high quality). Throws aobox::Error.
-  static std::unique_ptr<TracedScene> build(const Mesh& mesh, const Triangulation& triangulation);
+  // Keeps the triangles: pass a triangulation that is not needed afterwards
+  // as an rvalue and it is moved in rather than copied.
+  static std::unique_ptr<TracedScene> build(const Mesh& mesh, Triangulation triangulation);
   ~TracedScene() override;
 
   const SceneFrame& frame() const;

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cstring>
 #include <string>
+#include <utility>
 
 #include "core/error.h"
 #include "tracing/scene.h"
@@ -141,7 +142,7 @@ void enable_fast_float_mode() {
   _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
 }
 
-std::unique_ptr<TracedScene> TracedScene::build(const Mesh& mesh, const Triangulation& triangulation) {
+std::unique_ptr<TracedScene> TracedScene::build(const Mesh& mesh, Triangulation triangulation) {
   std::unique_ptr<TracedScene> ts(new TracedScene());
   Impl& im = *ts->impl_;
   // The frame fits the vertices the triangles use. A vertex no triangle uses
@@ -160,7 +161,7 @@ std::unique_ptr<TracedScene> TracedScene::build(const Mesh& mesh, const Triangul
 
   im.positions.resize(mesh.vertex_count());
   for (size_t v = 0; v < mesh.vertex_count(); ++v) im.positions[v] = im.frame.to_local(mesh.positions[v]);
-  im.triangles = triangulation.triangles;
+  im.triangles = std::move(triangulation.triangles);
   // Embree reads the last vertex with a 16-byte load: pad by one float.
   im.padded_vertices.resize(3 * im.positions.size() + 1, 0.0f);
   std::memcpy(im.padded_vertices.data(), im.positions.data(), sizeof(float) * 3 * im.positions.size());
