@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cstring>
 #include <memory>
+#include <utility>
 
 #include "core/parallel.h"
 #include "mesh/mesh_adjacency.h"
@@ -114,7 +115,8 @@ bool is_degenerate(const Mesh& mesh, size_t face, const Vec3d& area_normal) {
   uint32_t begin = mesh.face_offsets[face], n = mesh.face_size(face);
   double longest2 = 0;
   for (uint32_t k = 0; k < n; ++k) {
-    Vec3d e = mesh.positions[mesh.face_vertices[begin + next_in_face(k, n)]] - mesh.positions[mesh.face_vertices[begin + k]];
+    Vec3d e =
+        mesh.positions[mesh.face_vertices[begin + next_in_face(k, n)]] - mesh.positions[mesh.face_vertices[begin + k]];
     longest2 = std::max(longest2, length_squared(e));
   }
   return !(0.5 * length(area_normal) > kDegenerateAreaRatio * longest2);
@@ -231,13 +233,11 @@ MeshCheck check_mesh(const Mesh& mesh, std::vector<Vec3f>* normals_out, VertexRi
     if (n > 3) ++c.non_triangle_faces;
   }
   std::atomic<size_t> degenerate{0};
-  std::vector<Vec3f> normals = normals_from_sums(
-      mesh,
-      angle_weighted_normal_sums(mesh,
-                                 [&](size_t f, const Vec3d& area_normal) {
-                                   if (is_degenerate(mesh, f, area_normal)) ++degenerate;
-                                 }),
-      &c.vertices_without_normal, &c.file_normals_replaced);
+  auto count_degenerate = [&](size_t f, const Vec3d& area_normal) {
+    if (is_degenerate(mesh, f, area_normal)) ++degenerate;
+  };
+  std::vector<Vec3f> normals = normals_from_sums(mesh, angle_weighted_normal_sums(mesh, count_degenerate),
+                                                 &c.vertices_without_normal, &c.file_normals_replaced);
   c.degenerate_faces = degenerate;
 
   // Edges from each vertex's sorted far ends: a run of equal ends is the
