@@ -311,6 +311,7 @@ TEST_F(BadInput, OptionsOutOfRange) {
                                              {"--box-size 1000", "--box-size"},
                                              {"--method cache --box-size 1000", "--box-size"},
                                              {"--buffer-res 100", "--buffer-res"},
+                                             {"--cell-rays 0", "--cell-rays"},
                                              {"--subdivide 20", "--subdivide"},
                                              {"--subdivide -1", "--subdivide"},
                                              {"--method MC", "--method"},

@@ -172,6 +172,16 @@ TEST(Cache, PlaneIsOpenAndBelowHorizonStaysUntraced) {
   EXPECT_EQ(b.stats.cells_traced, b.stats.buffers * uint64_t(3 * res * res));
   EXPECT_EQ(b.stats.cells_possible, b.stats.buffers * uint64_t(6 * res * res));
   EXPECT_EQ(b.stats.points_fallback, 0u);
+  // Every traced cell takes buffer_cell_rays rays, whatever their number;
+  // the open plane still reads exactly 1 (the fractions of full cells are 1).
+  for (int cell_rays : {1, 3}) {
+    CacheOptions options;
+    options.buffer_cell_rays = cell_rays;
+    Baked c = bake(m, options);
+    for (float a : c.cache) EXPECT_EQ(a, 1.0f);
+    EXPECT_EQ(c.stats.cells_traced, b.stats.cells_traced);
+    EXPECT_EQ(c.stats.rays_buffer, c.stats.cells_traced * uint64_t(cell_rays)) << cell_rays;
+  }
 }
 
 TEST(Cache, NoBoxOrBufferWhereNoPointIs) {
@@ -308,18 +318,28 @@ TEST(Cache, NoSeamAcrossBoxesOfDifferentSizes) {
       m.add_face({a, a + 1, a + 1 + nx, a + nx});
     }
   test::add_quad(m, {-3, -3, 0.6}, {-3, 3, 0.6}, {3, 3, 1.2}, {3, -3, 1.2});  // faces down
-  Baked b = bake(m, CacheOptions(), 2048);
-  // Along the middle row, the cache's step between neighbours exceeds the
-  // reference's by at most 0.04, including across x = 0.
+  // Along the middle row, how much the cache's step between neighbours
+  // exceeds the reference's: within two coarse spacings of x = 0, where the
+  // boxes change size, at most 0.03 (a seam was 0.09); anywhere on the row at
+  // most 0.05, the sampling noise of boxes 1.6 wide under a roof 0.6 - 1.2
+  // high (over 12 seeds the largest was 0.044, at x = 1.6). Several seeds,
+  // so that no bound rests on one lucky draw.
   size_t row = size_t(ny / 2) * nx;
-  double worst = 0;
-  for (uint32_t i = 0; i + 1 < nx; ++i) {
-    double step = std::fabs(double(b.cache[row + i + 1]) - b.cache[row + i]);
-    double ref_step = std::fabs(double(b.reference[row + i + 1]) - b.reference[row + i]);
-    worst = std::max(worst, step - ref_step);
+  for (uint64_t seed = 0; seed < 4; ++seed) {
+    CacheOptions options;
+    options.seed = seed;
+    Baked b = bake(m, options, 2048);
+    double worst_at_junction = 0, worst = 0;
+    for (uint32_t i = 0; i + 1 < nx; ++i) {
+      double step = std::fabs(double(b.cache[row + i + 1]) - b.cache[row + i]);
+      double ref_step = std::fabs(double(b.reference[row + i + 1]) - b.reference[row + i]);
+      worst = std::max(worst, step - ref_step);
+      if (std::fabs(xs[i]) < 0.45) worst_at_junction = std::max(worst_at_junction, step - ref_step);
+    }
+    EXPECT_LT(worst_at_junction, 0.03) << "seed " << seed;
+    EXPECT_LT(worst, 0.05) << "seed " << seed;
+    EXPECT_GT(b.stats.boxes_per_depth.size(), 1u);
   }
-  EXPECT_LT(worst, 0.04);
-  EXPECT_GT(b.stats.boxes_per_depth.size(), 1u);
 }
 
 TEST(Cache, SameOutputAtAnyThreadCount) {

@@ -192,6 +192,9 @@ TEST(SweepCacheConfig, ParsesOverAPresetAndRefusesNonsense) {
   EXPECT_EQ(c.options.buffer_resolution, 10);
   EXPECT_EQ(c.options.near_factor, 3.0f);
   EXPECT_EQ(c.options.near_share_rings, 0);
+  aobox::SweepCacheConfig rays = aobox::parse_sweep_cache_config("cell_rays=3,smooth=0");
+  EXPECT_EQ(rays.options.buffer_cell_rays, 3);
+  EXPECT_EQ(rays.options.share_smooth_rings, 0);
   aobox::SweepCacheConfig near = aobox::parse_sweep_cache_config("record_rings=2,min_records=3,share_degrees=20");
   EXPECT_EQ(near.options.near_record_rings, 2);
   EXPECT_EQ(near.options.near_share_min_records, 3);
@@ -199,7 +202,8 @@ TEST(SweepCacheConfig, ParsesOverAPresetAndRefusesNonsense) {
   EXPECT_EQ(c.options.refine_tolerance, fast.refine_tolerance);
   // quality applies first wherever it is written.
   EXPECT_EQ(aobox::parse_sweep_cache_config("k=20,quality=accurate").options.box_size, 20.0f);
-  for (const char* bad : {"", "k", "k=", "=3", "k=3", "k=33", "R=1", "R=x", "quality=best", "colour=red", "k=8,,R=8"})
+  for (const char* bad : {"", "k", "k=", "=3", "k=3", "k=33", "R=1", "R=x", "quality=best", "colour=red", "k=8,,R=8",
+                          "cell_rays=0", "cell_rays=17"})
     EXPECT_THROW(aobox::parse_sweep_cache_config(bad), aobox::Error) << bad;
   // The defaults: three presets; with variations, k and R families.
   EXPECT_EQ(aobox::default_sweep_cache_configs(false).size(), 3u);
@@ -208,6 +212,7 @@ TEST(SweepCacheConfig, ParsesOverAPresetAndRefusesNonsense) {
   EXPECT_EQ(families["presets"], 3);
   EXPECT_EQ(families["box_size"], 3);
   EXPECT_EQ(families["buffer_resolution"], 4);
+  EXPECT_EQ(families["buffer_cell_rays"], 2);
 }
 
 // --- reference cache -----------------------------------------------------------

@@ -134,7 +134,8 @@ BakeSummary run_bake(const BakeJob& job) {
   write_options.comment = std::string("aobox ") + AOBOX_VERSION + " method=" + to_string(job.method) +
                           (job.method == BakeMethod::cache
                                ? " box-size=" + std::to_string(job.cache.box_size) +
-                                     " buffer-res=" + std::to_string(job.cache.buffer_resolution)
+                                     " buffer-res=" + std::to_string(job.cache.buffer_resolution) +
+                                     " cell-rays=" + std::to_string(job.cache.buffer_cell_rays)
                                : " rays=" + std::to_string(mc.rays)) +
                           " seed=" + std::to_string(mc.seed);
   write_baked_mesh(job.output, mesh, normals, accessibility, write_options);

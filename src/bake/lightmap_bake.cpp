@@ -176,7 +176,8 @@ BakeSummary run_lightmap_bake(const BakeJob& job) {
   wo.srgb = lo.srgb;
   std::string method_options =
       job.method == BakeMethod::cache
-          ? fmt::format("box-size={:g} buffer-res={}", job.cache.box_size, job.cache.buffer_resolution)
+          ? fmt::format("box-size={:g} buffer-res={} cell-rays={}", job.cache.box_size, job.cache.buffer_resolution,
+                        job.cache.buffer_cell_rays)
           : fmt::format("rays={}", job.monte_carlo.rays);
   wo.attributes = {
       {"aoboxVersion", AOBOX_VERSION},

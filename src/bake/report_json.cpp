@@ -42,6 +42,8 @@ std::string bake_report_json(const BakeJob& job, const BakeSummary& s) {
                   {"cache",
                    {{"box_size", job.cache.box_size},
                     {"buffer_resolution", job.cache.buffer_resolution},
+                    {"buffer_cell_rays", job.cache.buffer_cell_rays},
+                    {"share_smooth_rings", job.cache.share_smooth_rings},
                     {"near_factor", job.cache.near_factor},
                     {"refine_tolerance", job.cache.refine_tolerance},
                     {"horizon_degrees", job.cache.horizon_degrees},

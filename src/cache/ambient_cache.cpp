@@ -117,6 +117,7 @@ CacheOptions cache_preset(const std::string& quality) {
   if (quality == "fast") {
     o.box_size = 16;
     o.buffer_resolution = 6;
+    o.buffer_cell_rays = 1;
   } else if (quality == "default" || quality.empty()) {
   } else if (quality == "accurate") {
     o.box_size = 4;
@@ -497,11 +498,16 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
   // hemisphere and open in its near field, and only once: the buffers are
   // traced in two passes, first for the records, then for the points that
   // could not interpolate (points that interpolate need no buffer at all).
+  // Per buffer: cells some of whose rays escaped (open_bits), cells traced,
+  // and per cell how many of its rays escaped; with a maximum distance, every
+  // ray's hit offset from the corner (D is applied from the reading point).
+  const int cell_rays = std::clamp(options.buffer_cell_rays, 1, 64);
   std::vector<uint64_t> open_bits(buffers.size() * size_t(W), 0);
   std::vector<uint64_t> traced_bits(buffers.size() * size_t(W), 0);
-  std::vector<Vec3f> hit_offset(bounded ? buffers.size() * size_t(cell_count) : 0);
+  std::vector<uint8_t> open_rays(buffers.size() * size_t(cell_count), 0);
+  std::vector<Vec3f> hit_offset(bounded ? buffers.size() * size_t(cell_count) * size_t(cell_rays) : 0);
   std::vector<uint8_t> inside_decided(buffers.size(), 0);
-  std::atomic<uint64_t> cells_traced{0}, inside_count{0};
+  std::atomic<uint64_t> cells_traced{0}, buffer_rays{0}, inside_count{0};
   const auto& triangles = scene.triangles();
   const auto& positions = scene.local_positions();
   auto trace_buffers_for = [&](const char* phase, const std::function<bool(size_t)>& pick) {
@@ -529,18 +535,24 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
       std::vector<uint32_t> tri, probe_tri;
       std::vector<Ray> probe_rays;
       std::vector<uint8_t> occluded;
-      uint64_t local_cells = 0;
+      uint64_t local_cells = 0, local_rays = 0;
       for (size_t bi = b; bi < e; ++bi) {
         Buffer& buf = buffers[bi];
         rays.clear();
         ray_cell.clear();
         for (int c = 0; c < cell_count; ++c) {
           if (!((needed[bi * size_t(W) + size_t(c >> 6)].load(std::memory_order_relaxed) >> (c & 63)) & 1u)) continue;
-          Vec3f d = cells.direction(c, hash_float(options.seed, keys[bi], c, kBufferCell),
-                                    hash_float(options.seed, keys[bi], c, kBufferCell + 16));
-          rays.push_back({buf.position, buf.t_start, d, buf.t_far});
-          ray_cell.push_back(c);
+          // cell_rays points of a Hammersley set in the cell, rotated per corner and cell.
+          float shift_u = hash_float(options.seed, keys[bi], c, kBufferCell);
+          float shift_v = hash_float(options.seed, keys[bi], c, kBufferCell + 16);
+          for (int k = 0; k < cell_rays; ++k) {
+            float u = shift_u, v = shift_v;  // one ray: a jittered point
+            if (cell_rays > 1) rotated_hammersley(uint32_t(k), uint32_t(cell_rays), shift_u, shift_v, u, v);
+            rays.push_back({buf.position, buf.t_start, cells.direction(c, u, v), buf.t_far});
+            ray_cell.push_back(c);
+          }
           set_bit(&traced_bits[bi * size_t(W)], c);
+          ++local_cells;
         }
         if (rays.empty()) continue;
         // Unbounded distance needs only visibility: trace most cells with the
@@ -569,12 +581,17 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
             sampled = probe_rays.size();
           }
         }
-        local_cells += rays.size();
+        local_rays += rays.size();
         uint32_t back = 0;
         uint64_t* open = &open_bits[bi * size_t(W)];
+        uint8_t* escaped = &open_rays[bi * size_t(cell_count)];
         for (size_t r = 0; r < rays.size(); ++r) {
+          if (bounded)  // rays of a cell are consecutive: r % cell_rays is the ray's index in its cell
+            hit_offset[(bi * size_t(cell_count) + size_t(ray_cell[r])) * size_t(cell_rays) + r % size_t(cell_rays)] =
+                std::isfinite(t_hit[r]) ? rays[r].direction * t_hit[r] : Vec3f(INFINITY, 0.0f, 0.0f);
           if (!std::isfinite(t_hit[r])) {
             set_bit(open, ray_cell[r]);
+            ++escaped[ray_cell[r]];
             continue;
           }
           if (test_inside && tri[r] != UINT32_MAX) {
@@ -582,7 +599,6 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
             Vec3f ng = cross(positions[t[1]] - positions[t[0]], positions[t[2]] - positions[t[0]]);
             if (dot(ng, rays[r].direction) > 0) ++back;
           }
-          if (bounded) hit_offset[bi * size_t(cell_count) + size_t(ray_cell[r])] = rays[r].direction * t_hit[r];
         }
         // Decided once, on the first pass that samples enough cells.
         if (test_inside && sampled >= kInsideMinCells) {
@@ -594,6 +610,7 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
         }
       }
       cells_traced += local_cells;
+      buffer_rays += local_rays;
       counter.add(e - b);
     });
   };
@@ -606,6 +623,8 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
   // normalisation makes an unoccluded point read exactly 1.
   clock.restart();
   std::vector<uint8_t> needs_fallback(n, 0);
+  std::vector<float> open_fraction(size_t(cell_rays) + 1);
+  for (int k = 0; k <= cell_rays; ++k) open_fraction[size_t(k)] = float(k) / float(cell_rays);
   auto evaluate = [&](size_t p, std::vector<float>& omega) {
     const Vec3f& nrm = points.normal[p];
     const Vec3f& x = points.position[p];
@@ -635,19 +654,24 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
       const Buffer& buf = buffers[use.key];
       if (!(use.weight > 0) || buf.inside) continue;
       const uint64_t* open = &open_bits[size_t(use.key) * size_t(W)];
-      const Vec3f* hits = bounded ? &hit_offset[size_t(use.key) * size_t(cell_count)] : nullptr;
+      const uint8_t* escaped = &open_rays[size_t(use.key) * size_t(cell_count)];
+      const Vec3f* hits = bounded ? &hit_offset[size_t(use.key) * size_t(cell_count) * size_t(cell_rays)] : nullptr;
       float sum = 0;
       for (int w = 0; w < W; ++w) {
-        uint64_t far_open = open[w] & hemi[w];
-        // With a maximum distance, a hit farther than D from p (not from the
-        // corner) is open too.
-        if (hits)
-          for (uint64_t bits = hemi[w] & ~open[w]; bits; bits &= bits - 1) {
-            int c = w * 64 + __builtin_ctzll(bits);
-            if (length(buf.position + hits[c] - x) > max_distance) far_open |= uint64_t(1) << (c & 63);
-          }
-        for (uint64_t bits = far_open & ~blocked[w]; bits; bits &= bits - 1)
-          sum += omega[size_t(w * 64 + __builtin_ctzll(bits))];
+        // With a maximum distance every cell may be open: a hit farther than
+        // D from p (not from the corner) counts as open too.
+        uint64_t candidates = (bounded ? ~uint64_t(0) : open[w]) & hemi[w] & ~blocked[w];
+        for (uint64_t bits = candidates; bits; bits &= bits - 1) {
+          int c = w * 64 + __builtin_ctzll(bits);
+          int open_count = escaped[c];
+          if (hits)
+            for (int k = 0; k < cell_rays; ++k) {
+              const Vec3f& h = hits[size_t(c) * size_t(cell_rays) + size_t(k)];
+              if (std::isfinite(h.x) && length(buf.position + h - x) > max_distance) ++open_count;
+            }
+          // open_fraction[cell_rays] is exactly 1, so an unoccluded point reads 1.
+          sum += omega[size_t(c)] * open_fraction[size_t(open_count)];
+        }
       }
       a += double(use.weight) * sum;
       norm += double(use.weight) * total;
@@ -702,31 +726,43 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
   });
   const float share_cos = std::cos(std::clamp(options.near_share_degrees, 0.0f, 90.0f) * kPi / 180.0f);
   const int share_rings = options.near_share_rings;
-  // Per thread, the point whose breadth-first search last visited each point:
-  // an O(1) visited test without clearing anything between points.
-  tbb::enumerable_thread_specific<std::vector<uint32_t>> visited_by;
+  // The points within `rings` mesh rings of p, p first (breadth-first; small:
+  // about 40 points for 3 rings). Per thread, the number of the search that
+  // last visited each point gives an O(1) visited test without clearing
+  // anything between searches.
+  struct RingSearch {
+    std::vector<uint32_t> visited, ring, frontier, next_frontier;
+    uint32_t stamp = 0;
+  };
+  tbb::enumerable_thread_specific<RingSearch> ring_searches;
+  auto rings_of = [&](size_t p, int rings, RingSearch& search) -> const std::vector<uint32_t>& {
+    if (search.visited.empty() || ++search.stamp == 0) {
+      search.visited.assign(n, 0);
+      search.stamp = 1;
+    }
+    const uint32_t stamp = search.stamp;
+    search.ring.assign(1, uint32_t(p));
+    search.frontier.assign(1, uint32_t(p));
+    search.visited[p] = stamp;
+    for (int r = 0; r < rings; ++r) {
+      search.next_frontier.clear();
+      for (uint32_t q : search.frontier)
+        for (uint32_t i = points.neighbor_offsets[q]; i < points.neighbor_offsets[q + 1]; ++i) {
+          uint32_t m = points.neighbors[i];
+          if (search.visited[m] == stamp) continue;
+          search.visited[m] = stamp;
+          search.ring.push_back(m);
+          search.next_frontier.push_back(m);
+        }
+      search.frontier.swap(search.next_frontier);
+    }
+    return search.ring;
+  };
   parallel_for(n, 1024, [&](size_t b, size_t e) {
-    std::vector<uint32_t> ring, frontier, next_frontier;
-    std::vector<uint32_t>& visited = visited_by.local();
-    if (visited.empty()) visited.assign(n, UINT32_MAX);
+    RingSearch& search = ring_searches.local();
     for (size_t p = b; p < e; ++p) {
       if (is_record[p] || octree.leaf_of(p) == UINT32_MAX || share_rings <= 0) continue;
-      // Breadth-first over the mesh neighbourhood (small: about 40 points).
-      ring.assign(1, uint32_t(p));
-      frontier.assign(1, uint32_t(p));
-      visited[p] = uint32_t(p);
-      for (int r = 0; r < share_rings; ++r) {
-        next_frontier.clear();
-        for (uint32_t q : frontier)
-          for (uint32_t i = points.neighbor_offsets[q]; i < points.neighbor_offsets[q + 1]; ++i) {
-            uint32_t m = points.neighbors[i];
-            if (visited[m] == uint32_t(p)) continue;
-            visited[m] = uint32_t(p);
-            ring.push_back(m);
-            next_frontier.push_back(m);
-          }
-        frontier.swap(next_frontier);
-      }
+      const std::vector<uint32_t>& ring = rings_of(p, share_rings, search);
       double wsum = 0, vsum = 0, osum = 0;
       float radius = 0;  // the records' largest near radius: what their open fraction was measured over
       float lo = INFINITY, hi = -INFINITY;
@@ -810,7 +846,8 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
   // The new buffers start untraced and undecided.
   open_bits.resize(buffers.size() * size_t(W), 0);
   traced_bits.resize(buffers.size() * size_t(W), 0);
-  if (bounded) hit_offset.resize(buffers.size() * size_t(cell_count));
+  open_rays.resize(buffers.size() * size_t(cell_count), 0);
+  if (bounded) hit_offset.resize(buffers.size() * size_t(cell_count) * size_t(cell_rays));
   inside_decided.resize(buffers.size(), 0);
   stats.seconds_gather += clock.seconds();
   clock.restart();
@@ -823,9 +860,35 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
   evaluate_of("evaluate", own_near);
   for (size_t p = 0; p < n; ++p)
     if (shared[p]) result[p] = shared_value[p];
+  // A second, wider gather for the points that interpolated: the mean of the
+  // values within share_smooth_rings rings that face the same way and agree
+  // within near_share_spread. What is left of the error there is the buffers'
+  // sampling noise, which neighbouring points read from the same corners; a
+  // wider mean spreads it (measured in docs/cache.md). Computed points keep
+  // their own values: they are where the surface or the occlusion changes.
+  if (options.share_smooth_rings > 0) {
+    std::vector<float> gathered = result;
+    parallel_for(n, 1024, [&](size_t b, size_t e) {
+      RingSearch& search = ring_searches.local();
+      for (size_t p = b; p < e; ++p) {
+        if (!shared[p]) continue;
+        double sum = 0;
+        uint32_t count = 0;
+        for (uint32_t q : rings_of(p, options.share_smooth_rings, search)) {
+          if (needs_fallback[q] || octree.leaf_of(q) == UINT32_MAX) continue;
+          if (dot(points.normal[q], points.normal[p]) < share_cos) continue;
+          if (std::fabs(result[q] - result[p]) > options.near_share_spread) continue;
+          sum += result[q];
+          ++count;
+        }
+        gathered[p] = float(sum / double(count));  // count >= 1: p itself
+      }
+    });
+    result.swap(gathered);
+  }
   stats.buffers = buffers.size();
   stats.cells_traced = cells_traced;
-  stats.rays_buffer = cells_traced;
+  stats.rays_buffer = buffer_rays;
   stats.cells_possible = uint64_t(buffers.size()) * uint64_t(cell_count);
   stats.buffers_inside = inside_count;
   stats.rays_near = rays_near;

@@ -27,6 +27,11 @@ namespace aobox {
 struct CacheOptions {
   float box_size = 8.0f;        // k: largest box edge in local point spacings, clamped to [4, 32]
   int buffer_resolution = 8;    // R: cells per cube face edge (6 R^2 cells a buffer)
+  // Rays per traced buffer cell, stratified in the cell: a buffer's value is
+  // read by every point near its corner, so its sampling noise does not
+  // average out between neighbours; it was most of the cache's error
+  // (docs/cache.md). Cells hold the fraction of their rays that escape.
+  int buffer_cell_rays = 2;
   float near_factor = 2.0f;     // rho: buffer rays start rho box sizes from their corner
   float refine_tolerance = 0.05f;  // "more than one surface": geometry above a point's plane by this x box size
   float refine_facing = 0.0f;      // ... on a surface turned against the point's (normals' dot below this)
@@ -38,6 +43,11 @@ struct CacheOptions {
   float near_share_spread = 0.1f;   // ... when their accessibilities differ by at most this
   int near_share_min_records = 2;   // ... and at least this many of them
   float near_share_degrees = 10.0f; // ... face within this angle of the point's normal (a smooth surface)
+  // A point that interpolated then takes the mean of the values within this
+  // many rings that face the same way and agree with its own within
+  // near_share_spread: a second, wider gather that spreads what is left of
+  // the buffers' noise (0 = off).
+  int share_smooth_rings = 2;
   uint64_t seed = 0;
   float max_distance = INFINITY;  // D in scene units
 };
@@ -51,7 +61,7 @@ struct CacheStats {
   uint64_t buffers = 0;                   // buffers created (corners some point uses)
   uint64_t cells_traced = 0;              // buffer cells traced
   uint64_t cells_possible = 0;            // buffers x 6 R^2: what an eager cache would trace
-  uint64_t rays_buffer = 0;               // = cells_traced
+  uint64_t rays_buffer = 0;               // = cells_traced x buffer_cell_rays
   uint64_t rays_near = 0;                 // points' own short near-field rays
   uint64_t rays_segment = 0;              // point -> corner usability tests
   uint64_t rays_fallback = 0;             // Monte Carlo rays of fallback points

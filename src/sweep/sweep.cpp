@@ -158,6 +158,11 @@ std::vector<SweepCacheConfig> default_sweep_cache_configs(bool variations) {
     c.options.buffer_resolution = r;
     configs.push_back(c);
   }
+  for (int rays : {1, 4}) {
+    SweepCacheConfig c{"cell_rays=" + std::to_string(rays), "buffer_cell_rays", base};
+    c.options.buffer_cell_rays = rays;
+    configs.push_back(c);
+  }
   return configs;
 }
 
@@ -198,6 +203,10 @@ SweepCacheConfig parse_sweep_cache_config(const std::string& spec) {
       o.box_size = float(number(name, value, 4, 32));
     else if (name == "R" || name == "buffer_res")
       o.buffer_resolution = int(number(name, value, 2, 16));
+    else if (name == "cell_rays" || name == "buffer_cell_rays")
+      o.buffer_cell_rays = int(number(name, value, 1, 16));
+    else if (name == "smooth" || name == "share_smooth_rings")
+      o.share_smooth_rings = int(number(name, value, 0, 16));
     else if (name == "rho" || name == "near_factor")
       o.near_factor = float(number(name, value, 0, 64));
     else if (name == "tol" || name == "refine_tolerance")
@@ -220,8 +229,8 @@ SweepCacheConfig parse_sweep_cache_config(const std::string& spec) {
       o.near_share_degrees = float(number(name, value, 0, 180));
     else
       throw bad("unknown name '" + name +
-                "' (quality, k, R, rho, tol, facing, horizon, fallback, rings, spread, record_rings, min_records, "
-                "share_degrees)");
+                "' (quality, k, R, cell_rays, rho, tol, facing, horizon, fallback, rings, spread, record_rings, "
+                "min_records, share_degrees, smooth)");
   }
   return c;
 }

@@ -47,6 +47,8 @@ nlohmann::json lightmap_json(const SweepResult& r) {
 nlohmann::json cache_options_json(const CacheOptions& o) {
   return {{"box_size", double(o.box_size)},
           {"buffer_resolution", o.buffer_resolution},
+          {"buffer_cell_rays", o.buffer_cell_rays},
+          {"share_smooth_rings", o.share_smooth_rings},
           {"near_factor", o.near_factor},
           {"refine_tolerance", o.refine_tolerance},
           {"refine_facing", o.refine_facing},

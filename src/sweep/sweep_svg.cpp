@@ -34,6 +34,7 @@ std::string family_title(const std::string& family) {
   if (family == "presets") return "cache presets (fast, default, accurate)";
   if (family == "box_size") return "cache, box size k (default preset otherwise)";
   if (family == "buffer_resolution") return "cache, buffer resolution R (default preset otherwise)";
+  if (family == "buffer_cell_rays") return "cache, rays per buffer cell (default preset otherwise)";
   return "cache, " + family;
 }
 
@@ -114,6 +115,7 @@ std::string sweep_svg(const SweepResult& r) {
       if (s.family == "mc") return run.rays_per_point;
       if (s.family == "box_size") return run.cache.box_size;
       if (s.family == "buffer_resolution") return run.cache.buffer_resolution;
+      if (s.family == "buffer_cell_rays") return run.cache.buffer_cell_rays;
       return double(i);
     };
     std::stable_sort(s.runs.begin(), s.runs.end(), [&](size_t a, size_t b) { return key(a) < key(b); });

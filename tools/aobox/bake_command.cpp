@@ -78,6 +78,7 @@ void add_bake_command(CLI::App& app, const CommonFlags& common, Runners& runners
     std::string quality = "default";
     float box_size = 0;     // 0 = the preset's
     int buffer_res = 0;     // 0 = the preset's
+    int cell_rays = 0;      // 0 = the preset's
     std::string padding = "16";
     TexelCliArgs texel;
     bool srgb = false;
@@ -119,6 +120,9 @@ void add_bake_command(CLI::App& app, const CommonFlags& common, Runners& runners
   cmd->add_option("--buffer-res", args->buffer_res,
                   "Cache: occlusion buffer cells per cube face edge (2..16; overrides the preset)")
       ->check(CLI::Range(2, 16));
+  cmd->add_option("--cell-rays", args->cell_rays,
+                  "Cache: rays per traced occlusion-buffer cell (1..16; overrides the preset)")
+      ->check(CLI::Range(1, 16));
   // Lightmap mode (docs/lightmaps.md).
   add_texel_options(*cmd, args->job.lightmap, args->texel);
   cmd->add_option("--padding", args->padding, "Lightmap: texels of dilation around charts, or 'inf' to fill all")
@@ -140,6 +144,7 @@ void add_bake_command(CLI::App& app, const CommonFlags& common, Runners& runners
     job.cache = cache_preset(args->quality);
     if (args->box_size > 0) job.cache.box_size = args->box_size;
     if (args->buffer_res > 0) job.cache.buffer_resolution = args->buffer_res;
+    if (args->cell_rays > 0) job.cache.buffer_cell_rays = args->cell_rays;
     job.lightmap.padding = parse_padding(args->padding);
     args->texel.resolve(job.lightmap);
     job.lightmap.srgb = args->srgb;
