@@ -801,11 +801,27 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
   // cannot, such as an interior point between two records on a rim.
   {
     std::atomic<uint64_t> probe_rays{0};
+    // The probes of up to kProbeBatch points go to the tracer in one call:
+    // eight rays a call cost more in overhead than in tracing.
+    constexpr size_t kProbeBatch = 32;
     parallel_for(n, 512, [&](size_t b, size_t e) {
       enable_fast_float_mode();
-      Ray rays[kShareProbes];
-      uint8_t hit[kShareProbes];
+      Ray rays[kProbeBatch * kShareProbes];
+      uint8_t hit[kProbeBatch * kShareProbes];
+      uint32_t batch_points[kProbeBatch];
+      size_t batch = 0;
       uint64_t local = 0;
+      auto flush = [&] {
+        scene.occluded(rays, batch * kShareProbes, hit);
+        local += batch * kShareProbes;
+        for (size_t k = 0; k < batch; ++k) {
+          uint32_t open = 0;
+          for (uint32_t i = 0; i < kShareProbes; ++i) open += hit[k * kShareProbes + i] ? 0u : 1u;
+          uint32_t p = batch_points[k];
+          if (std::fabs(float(open) / float(kShareProbes) - shared_open[p]) > kShareProbeTolerance) shared[p] = 0;
+        }
+        batch = 0;
+      };
       for (size_t p = b; p < e; ++p) {
         if (!shared[p]) continue;
         const Vec3f& nrm = points.normal[p];
@@ -819,14 +835,12 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
           float u, v;
           rotated_hammersley(i, kShareProbes, su, sv, u, v);
           Vec3f l = cosine_hemisphere(u, v);
-          rays[i] = {origin, 0.0f, t * l.x + bt * l.y + nrm * l.z, r_near};
+          rays[batch * kShareProbes + i] = {origin, 0.0f, t * l.x + bt * l.y + nrm * l.z, r_near};
         }
-        scene.occluded(rays, kShareProbes, hit);
-        local += kShareProbes;
-        uint32_t open = 0;
-        for (uint32_t i = 0; i < kShareProbes; ++i) open += hit[i] ? 0u : 1u;
-        if (std::fabs(float(open) / float(kShareProbes) - shared_open[p]) > kShareProbeTolerance) shared[p] = 0;
+        batch_points[batch++] = uint32_t(p);
+        if (batch == kProbeBatch) flush();
       }
+      if (batch) flush();
       probe_rays += local;
     });
     rays_near += probe_rays;
