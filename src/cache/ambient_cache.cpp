@@ -15,6 +15,7 @@
 #include "core/parallel.h"
 #include "core/sampling.h"
 #include "core/timer.h"
+#include "points/spatial_order.h"
 #include "reference/monte_carlo.h"
 #include "tracing/ray_offset.h"
 
@@ -158,9 +159,14 @@ std::map<std::string, double> CacheStats::as_map() const {
   return m;
 }
 
-std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& points, const CacheOptions& options,
-                              const ProgressCallback& progress, CacheStats* stats_out,
-                              CacheInspection* inspection) {
+namespace {
+
+// The cache over points numbered in spatial order (bake_cache below).
+// caller_index[p]: the caller's index of point p.
+std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoints& points,
+                                       const std::vector<uint32_t>& caller_index, const CacheOptions& options,
+                                       const ProgressCallback& progress, CacheStats* stats_out,
+                                       CacheInspection* inspection) {
   CacheStats stats;
   const size_t n = points.size();
   const SceneFrame& frame = scene.frame();
@@ -927,10 +933,16 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
     mc.rays = options.fallback_rays;
     mc.seed = options.seed;
     mc.max_distance = max_distance;
-    MonteCarloStats mc_stats;
-    std::vector<float> traced = bake_monte_carlo(scene, frame, points, mc, {}, &mc_stats, &fallback);
-    for (size_t i = 0; i < fallback.size(); ++i) result[fallback[i]] = traced[i];
-    stats.rays_fallback = mc_stats.rays_traced;
+    // Seeded by the caller's index of the point, so that a fallback point
+    // reads exactly what the Monte Carlo baker gives it.
+    parallel_for(fallback.size(), 16, [&](size_t b, size_t e) {
+      enable_fast_float_mode();
+      for (size_t i = b; i < e; ++i) {
+        uint32_t p = fallback[i];
+        result[p] = monte_carlo_point(scene, frame, points.position[p], points.normal[p], caller_index[p], mc);
+      }
+    });
+    stats.rays_fallback = uint64_t(fallback.size()) * std::max<uint32_t>(mc.rays, 1);
   }
   stats.seconds_fallback = clock.seconds();
   for (float& a : result) a = std::clamp(a, 0.0f, 1.0f);
@@ -943,6 +955,49 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
     inspection->point_source.assign(n, 0);
     for (size_t p = 0; p < n; ++p)
       inspection->point_source[p] = points.normal[p] == Vec3f() ? 3 : needs_fallback[p] ? 2 : shared[p] ? 1 : 0;
+  }
+  return result;
+}
+
+}  // namespace
+
+std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& points, const CacheOptions& options,
+                              const ProgressCallback& progress, CacheStats* stats, CacheInspection* inspection) {
+  // Every phase walks the points in index order and reaches their mesh
+  // neighbours; numbered in spatial order, consecutive points share BVH
+  // nodes, boxes and buffers in the caches (points/spatial_order.h). The
+  // points are renumbered here and the results put back in the caller's order.
+  const size_t n = points.size();
+  const std::vector<uint32_t> order = spatial_order(points.position);
+  std::vector<uint32_t> rank(n);
+  for (size_t i = 0; i < n; ++i) rank[order[i]] = uint32_t(i);
+  SamplePoints sorted;
+  sorted.position.resize(n);
+  sorted.normal.resize(n);
+  sorted.spacing.resize(n);
+  sorted.neighbor_offsets.assign(n + 1, 0);
+  sorted.neighbors.resize(points.neighbors.size());
+  for (size_t i = 0; i < n; ++i) {
+    uint32_t p = order[i];
+    sorted.position[i] = points.position[p];
+    sorted.normal[i] = points.normal[p];
+    sorted.spacing[i] = points.spacing[p];
+    sorted.neighbor_offsets[i + 1] = sorted.neighbor_offsets[i] + (points.neighbor_offsets[p + 1] - points.neighbor_offsets[p]);
+  }
+  parallel_for(n, 4096, [&](size_t begin, size_t end) {
+    for (size_t i = begin; i < end; ++i) {
+      uint32_t p = order[i], out = sorted.neighbor_offsets[i];
+      for (uint32_t k = points.neighbor_offsets[p]; k < points.neighbor_offsets[p + 1]; ++k)
+        sorted.neighbors[out++] = rank[points.neighbors[k]];
+    }
+  });
+  std::vector<float> values = bake_cache_in_order(scene, sorted, order, options, progress, stats, inspection);
+  std::vector<float> result(n);
+  for (size_t i = 0; i < n; ++i) result[order[i]] = values[i];
+  if (inspection && inspection->point_source.size() == n) {
+    std::vector<uint8_t> source(n);
+    for (size_t i = 0; i < n; ++i) source[order[i]] = inspection->point_source[i];
+    inspection->point_source.swap(source);
   }
   return result;
 }

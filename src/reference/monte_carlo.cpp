@@ -5,6 +5,7 @@
 #include "core/parallel.h"
 #include "core/sampling.h"
 #include "core/timer.h"
+#include "points/spatial_order.h"
 #include "tracing/ray_offset.h"
 
 namespace aobox {
@@ -61,11 +62,16 @@ std::vector<float> bake_monte_carlo(const RayQuery& scene, const SceneFrame& fra
   size_t count = subset ? subset->size() : points.size();
   std::vector<float> result(count, 0.0f);
   ProgressCounter counter(progress, "bake", count);
+  // Points are traced in spatial order (points/spatial_order.h), so that
+  // consecutive points reuse the same BVH nodes in the caches; each point's
+  // result depends only on its index, so the output is the same in any order.
+  const std::vector<uint32_t> order = subset ? *subset : spatial_order(points.position);
   parallel_for(count, 64, [&](size_t begin, size_t end) {
     enable_fast_float_mode();
     for (size_t i = begin; i < end; ++i) {
-      size_t p = subset ? (*subset)[i] : i;
-      result[i] = monte_carlo_point(scene, frame, points.position[p], points.normal[p], p, options);
+      size_t p = order[i];
+      size_t slot = subset ? i : p;
+      result[slot] = monte_carlo_point(scene, frame, points.position[p], points.normal[p], p, options);
     }
     counter.add(end - begin);
   });
