@@ -140,16 +140,17 @@ Box3f AmbientOctree::leaf_box(const Leaf& leaf) const {
 
 uint64_t AmbientOctree::corner_key(const Leaf& leaf, int corner) const {
   uint32_t shift = uint32_t(kBits) - leaf.depth;
-  uint64_t x = uint64_t(leaf.x + (corner & 1)) << shift;
-  uint64_t y = uint64_t(leaf.y + ((corner >> 1) & 1)) << shift;
-  uint64_t z = uint64_t(leaf.z + ((corner >> 2) & 1)) << shift;
-  return x | y << 21 | z << 42;  // each coordinate <= 2^20 fits in 21 bits
+  uint32_t x = uint32_t(leaf.x + (corner & 1)) << shift;
+  uint32_t y = uint32_t(leaf.y + ((corner >> 1) & 1)) << shift;
+  uint32_t z = uint32_t(leaf.z + ((corner >> 2) & 1)) << shift;
+  // Interleaved (each coordinate <= 2^20 fits in 21 bits), so that buffers,
+  // which are traced in key order, follow one another through space.
+  return morton3(x, y, z);
 }
 
 Vec3f AmbientOctree::corner_position(uint64_t key) const {
-  const uint64_t mask = (uint64_t(1) << 21) - 1;
   float unit = root_size_ / float(kLattice);
-  return root_lo_ + Vec3f(float(key & mask), float((key >> 21) & mask), float((key >> 42) & mask)) * unit;
+  return root_lo_ + Vec3f(float(compact_bits3(key)), float(compact_bits3(key >> 1)), float(compact_bits3(key >> 2))) * unit;
 }
 
 }  // namespace aobox
