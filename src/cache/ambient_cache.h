@@ -25,7 +25,7 @@
 namespace aobox {
 
 struct CacheOptions {
-  float box_size = 8.0f;        // k: largest box edge in local point spacings, clamped to [4, 32]
+  float box_size = 16.0f;       // k: largest box edge in local point spacings, clamped to [4, 32]
   int buffer_resolution = 8;    // R: cells per cube face edge (6 R^2 cells a buffer)
   // Rays per traced buffer cell, stratified in the cell: a buffer's value is
   // read by every point near its corner, so its sampling noise does not

@@ -148,7 +148,7 @@ std::vector<SweepCacheConfig> default_sweep_cache_configs(bool variations) {
   for (const char* name : {"fast", "default", "accurate"}) configs.push_back({name, "presets", cache_preset(name)});
   if (!variations) return configs;
   const CacheOptions base = cache_preset("default");
-  for (float k : {4.0f, 16.0f, 32.0f}) {
+  for (float k : {4.0f, 8.0f, 32.0f}) {
     SweepCacheConfig c{"k=" + std::to_string(int(k)), "box_size", base};
     c.options.box_size = k;
     configs.push_back(c);

@@ -34,7 +34,7 @@ enum class TraceMode { single, packet16, stream };
 
 class TracedScene : public RayQuery {
  public:
-  // Builds the BVH (Embree 3, robust mode, high quality). Throws aobox::Error.
+  // Builds the BVH (Embree 3, robust mode, medium build quality). Throws aobox::Error.
   // Keeps the triangles: pass a triangulation that is not needed afterwards
   // as an rvalue and it is moved in rather than copied.
   static std::unique_ptr<TracedScene> build(const Mesh& mesh, Triangulation triangulation);
