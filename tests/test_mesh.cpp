@@ -1,9 +1,13 @@
 // Reading meshes in every format, the checks, and the hard errors.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include "core/error.h"
 #include "mesh/mesh_check.h"
 #include "mesh/mesh_io.h"
+#include "points/spatial_order.h"
 #include "scenes.h"
 
 using namespace aobox;
@@ -144,4 +148,27 @@ TEST_F(MeshIo, HardErrors) {
   EXPECT_EQ(read_error(file("range.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 9\n"), &msg),
             ErrorCode::invalid_input);
   EXPECT_EQ(read_error(file("range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n"), &msg), ErrorCode::invalid_input);
+}
+
+TEST(SpatialOrder, IsAPermutationThatKeepsNeighboursTogetherAndTiesInIndexOrder) {
+  // Points on a line, given in an order that jumps back and forth; two share
+  // a position, and one is NaN (a corrupt input must not break the order).
+  std::vector<aobox::Vec3f> positions;
+  for (int i = 0; i < 64; ++i) positions.push_back({float((i * 37) % 64), 0.0f, 0.0f});
+  positions.push_back(positions[5]);
+  positions.push_back({NAN, 0.0f, 0.0f});
+  std::vector<uint32_t> order = aobox::spatial_order(positions);
+  ASSERT_EQ(order.size(), positions.size());
+  std::vector<int> seen(positions.size(), 0);
+  for (uint32_t i : order) ++seen[i];
+  for (int count : seen) EXPECT_EQ(count, 1);
+  // Along one axis the Morton order is the order of x.
+  for (size_t k = 1; k < order.size(); ++k) {
+    float a = positions[order[k - 1]].x, b = positions[order[k]].x;
+    if (a == a && b == b) EXPECT_LE(a, b);
+  }
+  // The copy of point 5 comes right after it: equal codes, ties by index.
+  auto at = [&](uint32_t i) { return std::find(order.begin(), order.end(), i) - order.begin(); };
+  EXPECT_EQ(at(64), at(5) + 1);
+  EXPECT_TRUE(aobox::spatial_order({}).empty());
 }
