@@ -629,9 +629,19 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
   // normalisation makes an unoccluded point read exactly 1.
   clock.restart();
   std::vector<uint8_t> needs_fallback(n, 0);
+  // Each record keeps its visibility per direction cell, so that a point
+  // interpolating it evaluates it with its own normal (below): 0..254 the
+  // open fraction in 254ths, kNotInHemisphere for a cell the record did not
+  // see. 1 byte a cell: 384 bytes a record at R = 8.
+  constexpr uint8_t kNotInHemisphere = 255;
+  std::vector<uint32_t> record_slot(n, UINT32_MAX);
+  uint32_t record_count = 0;
+  for (size_t p = 0; p < n; ++p)
+    if (is_record[p] && octree.leaf_of(p) != UINT32_MAX) record_slot[p] = record_count++;
+  std::vector<uint8_t> record_visibility(size_t(record_count) * size_t(cell_count), kNotInHemisphere);
   std::vector<float> open_fraction(size_t(cell_rays) + 1);
   for (int k = 0; k <= cell_rays; ++k) open_fraction[size_t(k)] = float(k) / float(cell_rays);
-  auto evaluate = [&](size_t p, std::vector<float>& omega) {
+  auto evaluate = [&](size_t p, std::vector<float>& omega, std::vector<float>& visibility) {
     const Vec3f& nrm = points.normal[p];
     const Vec3f& x = points.position[p];
     const uint64_t* hemi = &hemisphere[p * size_t(W)];
@@ -654,6 +664,8 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
         omega[size_t(c)] = dot(nrm, cells.form_factor(c));
         total += omega[size_t(c)];
       }
+    const bool keep_visibility = record_slot[p] != UINT32_MAX;
+    if (keep_visibility) visibility.assign(size_t(cell_count), 0.0f);
     double a = 0, norm = 0;
     for (uint32_t u = use_offsets[p]; u < use_offsets[p + 1]; ++u) {
       const CornerUse& use = uses[u];
@@ -677,33 +689,44 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
             }
           // open_fraction[cell_rays] is exactly 1, so an unoccluded point reads 1.
           sum += omega[size_t(c)] * open_fraction[size_t(open_count)];
+          if (keep_visibility) visibility[size_t(c)] += use.weight * open_fraction[size_t(open_count)];
         }
       }
       a += double(use.weight) * sum;
       norm += double(use.weight) * total;
     }
     result[p] = norm > 0 ? float(a / norm) : 1.0f;
+    if (keep_visibility) {
+      uint8_t* kept = &record_visibility[size_t(record_slot[p]) * size_t(cell_count)];
+      for (int w = 0; w < W; ++w)
+        for (uint64_t bits = hemi[w]; bits; bits &= bits - 1) {
+          int c = w * 64 + __builtin_ctzll(bits);
+          kept[c] = uint8_t(std::lround(std::clamp(visibility[size_t(c)] / weight_sum, 0.0f, 1.0f) * 254.0f));
+        }
+    }
   };
   auto evaluate_of = [&](const char* phase, const std::function<bool(size_t)>& pick) {
     ProgressCounter counter(progress, phase, n);
     parallel_for(n, 512, [&](size_t b, size_t e) {
-      std::vector<float> omega;
+      std::vector<float> omega, visibility;
       for (size_t p = b; p < e; ++p) {
         if (!pick(p)) continue;
         if (octree.leaf_of(p) == UINT32_MAX)
           needs_fallback[p] = 1;
         else
-          evaluate(p, omega);
+          evaluate(p, omega, visibility);
       }
       counter.add(e - b);
     });
   };
   evaluate_of("evaluate", [&](size_t p) { return is_record[p] != 0 || octree.leaf_of(p) == UINT32_MAX; });
 
-  // Non-records: the accessibility of the records within their rings,
-  // interpolated, when those agree (spread below near_share_spread), face the
-  // same way and lie around the point; otherwise their own near field and
-  // buffers. (Carrying over only the near field, as a factor A / A_far times
+  // Non-records: the accessibility of the records within their rings, each
+  // evaluated with the point's own normal and interpolated, when those agree
+  // (spread below near_share_spread), face about the same way and lie around
+  // the point; otherwise their own near field and buffers. (Interpolating the
+  // records' own values limits sharing to records facing within a few
+  // degrees: AO changes with the normal, and at 20 degrees they disagree.) (Carrying over only the near field, as a factor A / A_far times
   // the point's own far field, was tried and made seams where boxes of
   // different sizes meet: the factor depends on where the near radius puts
   // the split between near and far, which changes with the box size.)
@@ -764,27 +787,107 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
     }
     return search.ring;
   };
+  // A record's accessibility seen with normal n: its visibility weighted by
+  // p's cosines over the cells both hemispheres hold. The weights are 14-bit
+  // integers so that the sum over all cells vectorises and is exact: a record
+  // open everywhere reads exactly 1.
+  // Form factors by component, scaled so that no cell's weight exceeds 16383.
+  const size_t cell_total = size_t(cell_count);
+  std::vector<float> form_x(cell_total), form_y(cell_total), form_z(cell_total);
+  {
+    float largest = 0;
+    for (int c = 0; c < cell_count; ++c) largest = std::max(largest, length(cells.form_factor(c)));
+    const float scale = 16383.0f / largest;
+    for (int c = 0; c < cell_count; ++c) {
+      form_x[size_t(c)] = cells.form_factor(c).x * scale;
+      form_y[size_t(c)] = cells.form_factor(c).y * scale;
+      form_z[size_t(c)] = cells.form_factor(c).z * scale;
+    }
+  }
+  auto cell_weights = [&](const Vec3f& nrm, std::vector<int16_t>& weight) {
+    weight.resize(cell_total);
+    const float *fx = form_x.data(), *fy = form_y.data(), *fz = form_z.data();
+    int16_t* out = weight.data();
+    const float nx = nrm.x, ny = nrm.y, nz = nrm.z;
+    for (size_t c = 0; c < cell_total; ++c) {
+      float w = nx * fx[c] + ny * fy[c] + nz * fz[c] + 0.5f;
+      out[c] = int16_t(int32_t(w > 0.5f ? w : 0.0f));
+    }
+  };
+  auto seen_with = [&](const std::vector<int16_t>& weight, uint32_t slot, float& value) {
+    const uint8_t* v = &record_visibility[size_t(slot) * cell_total];
+    const int16_t* wt = weight.data();
+    // Summed in int32 over runs of 384 cells: at most 384 x 16383 x 254 < 2^31.
+    int64_t num = 0, den = 0;
+    for (int begin = 0; begin < cell_count; begin += 384) {
+      int end = std::min(cell_count, begin + 384);
+      int32_t part_num = 0, part_den = 0;
+      for (int c = begin; c < end; ++c) {
+        int16_t w = int16_t(wt[c] & -int16_t(v[c] != kNotInHemisphere));  // branch-free, so that it vectorises
+        part_num += int32_t(w) * int32_t(int16_t(v[c]));
+        part_den += w;
+      }
+      num += part_num;
+      den += part_den;
+    }
+    if (den <= 0) return false;
+    value = float(double(num) / (254.0 * double(den)));
+    return true;
+  };
+  // The records within share_rings rings of each point, found from the
+  // records' side: they are few (one point in 15 to 20), so flooding out from
+  // each visits a fifteenth of the edges that a search around every point
+  // would. Pairs are counted into place in the records' order, so that each
+  // point lists its records in index order at any thread count.
+  std::vector<uint32_t> nearby_offsets(n + 1, 0), nearby_records;
+  if (share_rings > 0) {
+    std::vector<uint32_t> records;
+    for (size_t q = 0; q < n; ++q)
+      if (record_slot[q] != UINT32_MAX && !needs_fallback[q]) records.push_back(uint32_t(q));
+    size_t blocks = (records.size() + kBlock - 1) / kBlock;
+    std::vector<std::vector<std::pair<uint32_t, uint32_t>>> pairs(blocks);  // (point, record)
+    parallel_for(blocks, 1, [&](size_t b, size_t e) {
+      RingSearch& search = ring_searches.local();
+      for (size_t blk = b; blk < e; ++blk)
+        for (size_t i = blk * kBlock; i < std::min(records.size(), (blk + 1) * kBlock); ++i)
+          for (uint32_t p : rings_of(records[i], share_rings, search))
+            if (!is_record[p] && octree.leaf_of(p) != UINT32_MAX) pairs[blk].push_back({p, records[i]});
+    });
+    for (const auto& block : pairs)
+      for (const auto& pq : block) ++nearby_offsets[pq.first + 1];
+    for (size_t p = 0; p < n; ++p) nearby_offsets[p + 1] += nearby_offsets[p];
+    nearby_records.resize(nearby_offsets[n]);
+    std::vector<uint32_t> fill(nearby_offsets.begin(), nearby_offsets.end() - 1);
+    for (auto& block : pairs) {
+      for (const auto& pq : block) nearby_records[fill[pq.first]++] = pq.second;
+      std::vector<std::pair<uint32_t, uint32_t>>().swap(block);
+    }
+  }
   parallel_for(n, 1024, [&](size_t b, size_t e) {
-    RingSearch& search = ring_searches.local();
+    std::vector<int16_t> weight;
     for (size_t p = b; p < e; ++p) {
       if (is_record[p] || octree.leaf_of(p) == UINT32_MAX || share_rings <= 0) continue;
-      const std::vector<uint32_t>& ring = rings_of(p, share_rings, search);
+      bool weighted = false;
       double wsum = 0, vsum = 0, osum = 0;
       float radius = 0;  // the records' largest near radius: what their open fraction was measured over
       float lo = INFINITY, hi = -INFINITY;
       int agreeing = 0;
       Vec3f around;
-      for (uint32_t q : ring) {
-        if (!is_record[q] || needs_fallback[q]) continue;
+      for (uint32_t i = nearby_offsets[p]; i < nearby_offsets[p + 1]; ++i) {
+        uint32_t q = nearby_records[i];
         if (dot(points.normal[q], points.normal[p]) < share_cos) continue;
+        if (!weighted) cell_weights(points.normal[p], weight);
+        weighted = true;
+        float value;
+        if (!seen_with(weight, record_slot[q], value)) continue;
         double w = 1.0 / (double(length(points.position[q] - points.position[p])) + 1e-30);
         wsum += w;
-        vsum += w * result[q];
+        vsum += w * value;
         osum += w * record_open[q];
         radius = std::fmax(radius, record_radius[q]);
         ++agreeing;
-        lo = std::fmin(lo, result[q]);
-        hi = std::fmax(hi, result[q]);
+        lo = std::fmin(lo, value);
+        hi = std::fmax(hi, value);
         Vec3f d = points.position[q] - points.position[p];
         around += normalize_or_zero(d - points.normal[p] * dot(d, points.normal[p]));
       }

@@ -38,11 +38,11 @@ struct CacheOptions {
   float horizon_degrees = 3.0f; // near-field geometry lower than this elevation is ignored (<= sin^2 = 0.3% error)
   uint32_t fallback_rays = 256; // Monte Carlo rays for points no corner serves
   // Shared near fields (docs/cache.md, measured on armadillo and its subdivisions):
-  int near_record_rings = 1;        // records: local priority maxima within this many mesh rings
-  int near_share_rings = 3;         // a point reads the records within this many rings (0 = no sharing)
+  int near_record_rings = 2;        // records: local priority maxima within this many mesh rings
+  int near_share_rings = 5;         // a point reads the records within this many rings (0 = no sharing)
   float near_share_spread = 0.1f;   // ... when their accessibilities differ by at most this
   int near_share_min_records = 2;   // ... and at least this many of them
-  float near_share_degrees = 10.0f; // ... face within this angle of the point's normal (a smooth surface)
+  float near_share_degrees = 20.0f; // ... face within this angle of the point's normal (a smooth surface)
   // A point that interpolated then takes the mean of the values within this
   // many rings that face the same way and agree with its own within
   // near_share_spread: a second, wider gather that spreads what is left of
