@@ -117,6 +117,7 @@ TEST(Lightmap, CacheInsideBoxAndSeams) {
   for (size_t i = 0; i < mc.map.value.size(); ++i)
     if (mc.map.state[i] == TexelState::baked) sum2 += std::pow(double(cache.map.value[i] - mc.map.value[i]), 2), ++n;
   double rmse = std::sqrt(sum2 / double(n));
+  std::printf("RMSE %.5f\n", rmse);
   EXPECT_LT(rmse, 0.03) << "cache vs MC (1024 rays) over " << n << " texels";
 
   // Seams: the border texels of two charts that meet at a cube edge sample the

@@ -44,8 +44,11 @@ constexpr float kMinWeight = 1e-4f;
 // nodes: on a scan it is rarely empty, and a long search costs more than rays.
 constexpr uint32_t kNearTestNodes = 64;
 // Interpolating from records needs records around the point: the length of
-// the mean of their unit tangent directions at most this (1 = all on one side).
-constexpr float kShareMaxOneSided = 0.7f;
+// the mean of their unit tangent directions at most this (1 = all on one
+// side; two records must be at least 106 degrees apart). 0.7 let two records
+// 91 degrees apart extrapolate into a point 0.09 darker next to a sphere
+// (Stability.ScaleAndTranslationLeaveAccessibilityUnchanged).
+constexpr float kShareMaxOneSided = 0.6f;
 // Probes a sharing point traces itself, and how far their open fraction may
 // differ from the records' (about 2 standard deviations of 8 probes at 0.5).
 constexpr uint32_t kShareProbes = 8;
@@ -351,6 +354,10 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
   clock.restart();
   std::vector<uint64_t> near_blocked(n * size_t(W), 0);   // near rays that hit
   std::vector<uint64_t> hemisphere(n * size_t(W), 0);     // cells with n.F > 0
+  // Records' harmonic mean distance to the geometry around them over their
+  // near field (irradiance caching's validity radius; a ray that reaches
+  // r_near counts as a hit there).
+  std::vector<float> record_harmonic(n, INFINITY);
   std::atomic<uint64_t> rays_near{0}, rays_segment{0}, empty_count{0}, box_tests{0};
   // The near radius reaches past what every corner's buffer skips.
   auto near_radius = [&](size_t p) {
@@ -388,6 +395,7 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
   // Makes p's hemisphere mask first: only points that trace need one (records,
   // then the points that cannot interpolate).
   auto trace_near = [&](size_t p, std::vector<Ray>& rays, std::vector<int>& ray_cell, std::vector<uint8_t>& hit,
+                        std::vector<float>& t_hit,
                         std::vector<uint8_t>& refine, std::vector<uint8_t>& hit_block, uint64_t& local_near,
                         uint64_t& local_segment, uint64_t& local_empty, uint64_t& local_tests) {
     const Vec3f& nrm = points.normal[p];
@@ -398,8 +406,10 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
     float r_near = near_radius(p);
     float offset = ray_offset_distance(x, frame.radius);
     ++local_tests;
+    const bool measure_distance = is_record[p] != 0;
     if (!bvh.any_above_horizon(x, nrm, r_near, sin_horizon, 4.0f * offset, kNearTestNodes)) {
       ++local_empty;
+      if (measure_distance) record_harmonic[p] = r_near;
       return;
     }
     Vec3f origin = offset_ray_origin(x, nrm, frame.radius);
@@ -470,7 +480,26 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
             }
         }
     hit.resize(rays.size());
-    scene.occluded(rays.data(), rays.size(), hit.data());
+    if (measure_distance) {
+      t_hit.resize(rays.size());
+      scene.intersect(rays.data(), rays.size(), t_hit.data());
+      // Cosine-weighted, so that grazing hits on the point's own curved
+      // surface do not dominate; cells not refined were open to r_near in the
+      // coarse pass.
+      double total = 0, fine = 0, inverse = 0;
+      for (int w = 0; w < W; ++w)
+        for (uint64_t bits = hemi[w]; bits; bits &= bits - 1) total += dot(nrm, cells.form_factor(w * 64 + __builtin_ctzll(bits)));
+      for (size_t r = 0; r < rays.size(); ++r) {
+        hit[r] = std::isfinite(t_hit[r]) ? 1 : 0;
+        double omega = std::fmax(0.0f, dot(nrm, cells.form_factor(ray_cell[r])));
+        fine += omega;
+        inverse += omega / double(std::fmax(std::fmin(t_hit[r], r_near), 1e-6f * r_near));
+      }
+      inverse += std::fmax(0.0, total - fine) / r_near;
+      record_harmonic[p] = inverse > 0 ? float(total / inverse) : r_near;
+    } else {
+      scene.occluded(rays.data(), rays.size(), hit.data());
+    }
     local_near += rays.size();
     for (size_t r = 0; r < rays.size(); ++r)
       if (hit[r]) set_bit(blocked, ray_cell[r]);
@@ -485,10 +514,11 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
       std::vector<Ray> rays;
       std::vector<int> ray_cell;
       std::vector<uint8_t> hit, refine, hit_block;
+      std::vector<float> t_hit;
       uint64_t local_near = 0, local_segment = 0, local_empty = 0, local_tests = 0;
       for (size_t p = b; p < e; ++p)
         if (pick(p))
-          trace_near(p, rays, ray_cell, hit, refine, hit_block, local_near, local_segment, local_empty, local_tests);
+          trace_near(p, rays, ray_cell, hit, t_hit, refine, hit_block, local_near, local_segment, local_empty, local_tests);
       rays_near += local_near;
       rays_segment += local_segment;
       empty_count += local_empty;
@@ -863,6 +893,35 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
       std::vector<std::pair<uint32_t, uint32_t>>().swap(block);
     }
   }
+  // A record is read only as far as the surface around it stays smooth: how
+  // fast its normal turns (radians per unit length, the fastest towards a
+  // neighbour) limits its reach to where the normal has turned by
+  // near_share_turn_degrees. On a scan the normal turns by 10-20 degrees from
+  // one vertex to the next and records are read over about a ring; on a
+  // subdivided surface it turns by a degree and they are read over all
+  // share_rings. (Without it, 5 rings on armadillo's 26 k-vertex scan
+  // interpolate across its bumps: RMSE 0.0201 instead of 0.0145.) And, as
+  // irradiance caching's validity radius, at most near_share_reach times the
+  // record's harmonic mean distance to the geometry around it: near a wall
+  // the accessibility changes within that distance, however flat the surface
+  // (a box's lightmap: RMSE 0.032 against Monte Carlo without it, 0.012 with).
+  const float share_turn = std::clamp(options.near_share_turn_degrees, 0.0f, 180.0f) * kPi / 180.0f;
+  const float share_reach = std::fmax(options.near_share_reach, 0.0f);
+  std::vector<float> record_reach(n, 0.0f);
+  parallel_for(n, 1024, [&](size_t b, size_t e) {
+    for (size_t q = b; q < e; ++q) {
+      if (record_slot[q] == UINT32_MAX) continue;
+      float turn_rate = 0;
+      for (uint32_t i = points.neighbor_offsets[q]; i < points.neighbor_offsets[q + 1]; ++i) {
+        uint32_t m = points.neighbors[i];
+        float d = length(points.position[m] - points.position[q]);
+        float c = std::clamp(dot(points.normal[m], points.normal[q]), -1.0f, 1.0f);
+        if (d > 0) turn_rate = std::fmax(turn_rate, std::acos(c) / d);
+      }
+      float turn_reach = turn_rate > 0 ? share_turn / turn_rate : INFINITY;
+      record_reach[q] = std::fmin(turn_reach, share_reach * record_harmonic[q]);
+    }
+  });
   parallel_for(n, 1024, [&](size_t b, size_t e) {
     std::vector<int16_t> weight;
     for (size_t p = b; p < e; ++p) {
@@ -876,11 +935,13 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
       for (uint32_t i = nearby_offsets[p]; i < nearby_offsets[p + 1]; ++i) {
         uint32_t q = nearby_records[i];
         if (dot(points.normal[q], points.normal[p]) < share_cos) continue;
+        float distance = length(points.position[q] - points.position[p]);
+        if (!(distance <= record_reach[q])) continue;
         if (!weighted) cell_weights(points.normal[p], weight);
         weighted = true;
         float value;
         if (!seen_with(weight, record_slot[q], value)) continue;
-        double w = 1.0 / (double(length(points.position[q] - points.position[p])) + 1e-30);
+        double w = 1.0 / (double(distance) + 1e-30);
         wsum += w;
         vsum += w * value;
         osum += w * record_open[q];

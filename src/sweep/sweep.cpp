@@ -227,10 +227,14 @@ SweepCacheConfig parse_sweep_cache_config(const std::string& spec) {
       o.near_share_min_records = int(number(name, value, 1, 1000));
     else if (name == "share_degrees" || name == "near_share_degrees")
       o.near_share_degrees = float(number(name, value, 0, 180));
+    else if (name == "share_turn" || name == "near_share_turn_degrees")
+      o.near_share_turn_degrees = float(number(name, value, 0, 180));
+    else if (name == "share_reach" || name == "near_share_reach")
+      o.near_share_reach = float(number(name, value, 0, 1e6));
     else
       throw bad("unknown name '" + name +
                 "' (quality, k, R, cell_rays, rho, tol, facing, horizon, fallback, rings, spread, record_rings, "
-                "min_records, share_degrees, smooth)");
+                "min_records, share_degrees, share_turn, share_reach, smooth)");
   }
   return c;
 }
