@@ -49,6 +49,7 @@ std::string bake_report_json(const BakeJob& job, const BakeSummary& s) {
                     {"horizon_degrees", job.cache.horizon_degrees},
                     {"fallback_rays", job.cache.fallback_rays},
                     {"near_record_rings", job.cache.near_record_rings},
+                    {"near_record_levels", job.cache.near_record_levels},
                     {"near_share_rings", job.cache.near_share_rings},
                     {"near_share_spread", job.cache.near_share_spread},
                     {"near_share_min_records", job.cache.near_share_min_records},

@@ -53,6 +53,7 @@ constexpr float kShareMaxOneSided = 0.6f;
 // differ from the records' (about 2 standard deviations of 8 probes at 0.5).
 constexpr uint32_t kShareProbes = 8;
 constexpr float kShareProbeTolerance = 0.35f;
+constexpr float kShareProbeFirstHalf = 0.25f;
 
 // Random-number domains, so that no two uses of a hash collide.
 enum Domain : uint64_t { kNearCell = 1, kNearBlock = 2, kBufferCell = 3 };
@@ -210,8 +211,8 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
   clock.restart();
   std::vector<uint8_t> is_record(n, 0);
   const int record_rings = options.near_share_rings > 0 ? std::max(1, options.near_record_rings) : 0;
+  auto priority = [](size_t p) { return mix64(uint64_t(p) * 0x9e3779b97f4a7c15ull + 1); };
   {
-    auto priority = [](size_t p) { return mix64(uint64_t(p) * 0x9e3779b97f4a7c15ull + 1); };
     std::vector<uint64_t> best(n), next(n);
     for (size_t p = 0; p < n; ++p) best[p] = octree.leaf_of(p) == UINT32_MAX ? 0 : priority(p);
     const std::vector<uint64_t> own = best;
@@ -346,12 +347,9 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
     uses.swap(merged);
     use_offsets.swap(merged_offsets);
   };
-  auto record = [&](size_t p) { return is_record[p] != 0; };
-  gather_for(record);
   stats.seconds_gather = clock.seconds();
 
-  // --- Phase 4: near fields of the records ---------------------------------------
-  clock.restart();
+  // --- Phase 4: near fields ---------------------------------------------------------
   std::vector<uint64_t> near_blocked(n * size_t(W), 0);   // near rays that hit
   std::vector<uint64_t> hemisphere(n * size_t(W), 0);     // cells with n.F > 0
   // Records' harmonic mean distance to the geometry around them over their
@@ -526,8 +524,6 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
       counter.add(e - b);
     });
   };
-  trace_near_of("near field", record);
-  stats.seconds_near = clock.seconds();
 
   // --- Phase 5: lazy buffers ---------------------------------------------------
   // A cell is traced only if some point that uses the buffer has it in its
@@ -538,11 +534,10 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
   // and per cell how many of its rays escaped; with a maximum distance, every
   // ray's hit offset from the corner (D is applied from the reading point).
   const int cell_rays = std::clamp(options.buffer_cell_rays, 1, 64);
-  std::vector<uint64_t> open_bits(buffers.size() * size_t(W), 0);
-  std::vector<uint64_t> traced_bits(buffers.size() * size_t(W), 0);
-  std::vector<uint8_t> open_rays(buffers.size() * size_t(cell_count), 0);
-  std::vector<Vec3f> hit_offset(bounded ? buffers.size() * size_t(cell_count) * size_t(cell_rays) : 0);
-  std::vector<uint8_t> inside_decided(buffers.size(), 0);
+  // Sized as gathering passes add buffers (compute_points below).
+  std::vector<uint64_t> open_bits, traced_bits;
+  std::vector<uint8_t> open_rays, inside_decided;
+  std::vector<Vec3f> hit_offset;
   std::atomic<uint64_t> cells_traced{0}, buffer_rays{0}, inside_count{0};
   const auto& triangles = scene.triangles();
   const auto& positions = scene.local_positions();
@@ -650,25 +645,20 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
       counter.add(e - b);
     });
   };
-  clock.restart();
-  trace_buffers_for("buffers", record);
-  stats.seconds_buffers = clock.seconds();
 
   // --- Phase 6: evaluate each point with its own normal ---------------------------
   // A = sum_k max(0, n.F_k) near_k sum_j w_j V_jk / sum_k max(0, n.F_k): the
   // normalisation makes an unoccluded point read exactly 1.
-  clock.restart();
   std::vector<uint8_t> needs_fallback(n, 0);
+  for (size_t p = 0; p < n; ++p) needs_fallback[p] = octree.leaf_of(p) == UINT32_MAX;
   // Each record keeps its visibility per direction cell, so that a point
   // interpolating it evaluates it with its own normal (below): 0..254 the
   // open fraction in 254ths, kNotInHemisphere for a cell the record did not
   // see. 1 byte a cell: 384 bytes a record at R = 8.
   constexpr uint8_t kNotInHemisphere = 255;
-  std::vector<uint32_t> record_slot(n, UINT32_MAX);
+  std::vector<uint32_t> record_slot(n, UINT32_MAX);  // assigned per level of records
   uint32_t record_count = 0;
-  for (size_t p = 0; p < n; ++p)
-    if (is_record[p] && octree.leaf_of(p) != UINT32_MAX) record_slot[p] = record_count++;
-  std::vector<uint8_t> record_visibility(size_t(record_count) * size_t(cell_count), kNotInHemisphere);
+  std::vector<uint8_t> record_visibility;
   std::vector<float> open_fraction(size_t(cell_rays) + 1);
   for (int k = 0; k <= cell_rays; ++k) open_fraction[size_t(k)] = float(k) / float(cell_rays);
   auto evaluate = [&](size_t p, std::vector<float>& omega, std::vector<float>& visibility) {
@@ -739,17 +729,11 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
     ProgressCounter counter(progress, phase, n);
     parallel_for(n, 512, [&](size_t b, size_t e) {
       std::vector<float> omega, visibility;
-      for (size_t p = b; p < e; ++p) {
-        if (!pick(p)) continue;
-        if (octree.leaf_of(p) == UINT32_MAX)
-          needs_fallback[p] = 1;
-        else
-          evaluate(p, omega, visibility);
-      }
+      for (size_t p = b; p < e; ++p)
+        if (pick(p) && octree.leaf_of(p) != UINT32_MAX) evaluate(p, omega, visibility);
       counter.add(e - b);
     });
   };
-  evaluate_of("evaluate", [&](size_t p) { return is_record[p] != 0 || octree.leaf_of(p) == UINT32_MAX; });
 
   // Non-records: the accessibility of the records within their rings, each
   // evaluated with the point's own normal and interpolated, when those agree
@@ -776,13 +760,6 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
     return total > 0 ? float(open / total) : 1.0f;
   };
   std::vector<float> record_open(n, 1.0f), record_radius(n, 0.0f);
-  parallel_for(n, 1024, [&](size_t b, size_t e) {
-    for (size_t q = b; q < e; ++q)
-      if (is_record[q] && octree.leaf_of(q) != UINT32_MAX) {
-        record_open[q] = compute_near_open_fraction(q);
-        record_radius[q] = near_radius(q);
-      }
-  });
   const float share_cos = std::cos(std::clamp(options.near_share_degrees, 0.0f, 90.0f) * kPi / 180.0f);
   const int share_rings = options.near_share_rings;
   // The points within `rings` mesh rings of p, p first (breadth-first; small:
@@ -864,16 +841,31 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
     value = float(double(num) / (254.0 * double(den)));
     return true;
   };
-  // The records within share_rings rings of each point, found from the
-  // records' side: they are few (one point in 15 to 20), so flooding out from
-  // each visits a fifteenth of the edges that a search around every point
-  // would. Pairs are counted into place in the records' order, so that each
-  // point lists its records in index order at any thread count.
+  // The records within share_rings rings of each point that tries to share,
+  // listed in index order (at any thread count). Found from whichever side
+  // is smaller: on the first level the records are one point in 15 to 20, so
+  // flooding out from each visits a fifteenth of the edges that a search
+  // around every point would; on later levels the points still trying are
+  // fewer than the records.
   std::vector<uint32_t> nearby_offsets(n + 1, 0), nearby_records;
-  if (share_rings > 0) {
+  auto find_nearby_records = [&](const std::vector<uint8_t>& trying) {
     std::vector<uint32_t> records;
     for (size_t q = 0; q < n; ++q)
       if (record_slot[q] != UINT32_MAX && !needs_fallback[q]) records.push_back(uint32_t(q));
+    size_t trying_count = 0;
+    for (uint8_t t : trying) trying_count += t;
+    if (trying_count < records.size()) {
+      build_csr(n, nearby_offsets, nearby_records, [&](size_t p, std::vector<uint32_t>& out) {
+        if (!trying[p]) return;
+        size_t first = out.size();
+        for (uint32_t q : rings_of(p, share_rings, ring_searches.local()))
+          if (record_slot[q] != UINT32_MAX && !needs_fallback[q]) out.push_back(q);
+        std::sort(out.begin() + first, out.end());
+      });
+      return;
+    }
+    // Pairs are counted into place in the records' order.
+    nearby_offsets.assign(n + 1, 0);
     size_t blocks = (records.size() + kBlock - 1) / kBlock;
     std::vector<std::vector<std::pair<uint32_t, uint32_t>>> pairs(blocks);  // (point, record)
     parallel_for(blocks, 1, [&](size_t b, size_t e) {
@@ -881,7 +873,7 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
       for (size_t blk = b; blk < e; ++blk)
         for (size_t i = blk * kBlock; i < std::min(records.size(), (blk + 1) * kBlock); ++i)
           for (uint32_t p : rings_of(records[i], share_rings, search))
-            if (!is_record[p] && octree.leaf_of(p) != UINT32_MAX) pairs[blk].push_back({p, records[i]});
+            if (trying[p]) pairs[blk].push_back({p, records[i]});
     });
     for (const auto& block : pairs)
       for (const auto& pq : block) ++nearby_offsets[pq.first + 1];
@@ -892,7 +884,7 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
       for (const auto& pq : block) nearby_records[fill[pq.first]++] = pq.second;
       std::vector<std::pair<uint32_t, uint32_t>>().swap(block);
     }
-  }
+  };
   // A record is read only as far as the surface around it stays smooth: how
   // fast its normal turns (radians per unit length, the fastest towards a
   // neighbour) limits its reach to where the normal has turned by
@@ -908,24 +900,32 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
   const float share_turn = std::clamp(options.near_share_turn_degrees, 0.0f, 180.0f) * kPi / 180.0f;
   const float share_reach = std::fmax(options.near_share_reach, 0.0f);
   std::vector<float> record_reach(n, 0.0f);
-  parallel_for(n, 1024, [&](size_t b, size_t e) {
-    for (size_t q = b; q < e; ++q) {
-      if (record_slot[q] == UINT32_MAX) continue;
-      float turn_rate = 0;
+  // What points reading a record need of it besides its visibility.
+  auto finish_records = [&](const std::function<bool(size_t)>& pick) {
+    parallel_for(n, 1024, [&](size_t b, size_t e) {
+      for (size_t q = b; q < e; ++q) {
+        if (!pick(q) || record_slot[q] == UINT32_MAX) continue;
+        record_open[q] = compute_near_open_fraction(q);
+        record_radius[q] = near_radius(q);
+        float turn_rate = 0;
       for (uint32_t i = points.neighbor_offsets[q]; i < points.neighbor_offsets[q + 1]; ++i) {
         uint32_t m = points.neighbors[i];
         float d = length(points.position[m] - points.position[q]);
         float c = std::clamp(dot(points.normal[m], points.normal[q]), -1.0f, 1.0f);
         if (d > 0) turn_rate = std::fmax(turn_rate, std::acos(c) / d);
       }
-      float turn_reach = turn_rate > 0 ? share_turn / turn_rate : INFINITY;
-      record_reach[q] = std::fmin(turn_reach, share_reach * record_harmonic[q]);
-    }
-  });
+        float turn_reach = turn_rate > 0 ? share_turn / turn_rate : INFINITY;
+        record_reach[q] = std::fmin(turn_reach, share_reach * record_harmonic[q]);
+      }
+    });
+  };
+  // One sharing pass over the points marked `trying`, against every record
+  // so far.
+  auto share_pass = [&](const std::vector<uint8_t>& trying) {
   parallel_for(n, 1024, [&](size_t b, size_t e) {
     std::vector<int16_t> weight;
     for (size_t p = b; p < e; ++p) {
-      if (is_record[p] || octree.leaf_of(p) == UINT32_MAX || share_rings <= 0) continue;
+      if (!trying[p]) continue;
       bool weighted = false;
       double wsum = 0, vsum = 0, osum = 0;
       float radius = 0;  // the records' largest near radius: what their open fraction was measured over
@@ -969,79 +969,141 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
   // own: cosine-distributed short rays whose open fraction must match the
   // records' near-open fraction. This catches what agreement between records
   // cannot, such as an interior point between two records on a rim.
+  // The probes come in two halves of kShareProbes / 2, each a rotated
+  // Hammersley set: a point whose first half matches within
+  // kShareProbeFirstHalf is settled by it (most are: their near fields are
+  // open), the others trace the second half and are judged on all of them.
+  // Halves the probes of a dense mesh's points.
   {
+    constexpr uint32_t kHalf = kShareProbes / 2;
+    std::vector<uint8_t> first_open(n, 0), unsettled(n, 0);
     std::atomic<uint64_t> probe_rays{0};
     // The probes of up to kProbeBatch points go to the tracer in one call:
-    // eight rays a call cost more in overhead than in tracing.
-    constexpr size_t kProbeBatch = 32;
-    parallel_for(n, 512, [&](size_t b, size_t e) {
-      enable_fast_float_mode();
-      Ray rays[kProbeBatch * kShareProbes];
-      uint8_t hit[kProbeBatch * kShareProbes];
-      uint32_t batch_points[kProbeBatch];
-      size_t batch = 0;
-      uint64_t local = 0;
-      auto flush = [&] {
-        scene.occluded(rays, batch * kShareProbes, hit);
-        local += batch * kShareProbes;
-        for (size_t k = 0; k < batch; ++k) {
-          uint32_t open = 0;
-          for (uint32_t i = 0; i < kShareProbes; ++i) open += hit[k * kShareProbes + i] ? 0u : 1u;
-          uint32_t p = batch_points[k];
-          if (std::fabs(float(open) / float(kShareProbes) - shared_open[p]) > kShareProbeTolerance) shared[p] = 0;
+    // a few rays a call cost more in overhead than in tracing.
+    constexpr size_t kProbeBatch = 64;
+    auto probe = [&](uint32_t half, const std::function<bool(size_t)>& pick,
+                     const std::function<void(uint32_t, uint32_t)>& judge) {
+      parallel_for(n, 512, [&](size_t b, size_t e) {
+        enable_fast_float_mode();
+        Ray rays[kProbeBatch * kHalf];
+        uint8_t hit[kProbeBatch * kHalf];
+        uint32_t batch_points[kProbeBatch];
+        size_t batch = 0;
+        uint64_t local = 0;
+        auto flush = [&] {
+          scene.occluded(rays, batch * kHalf, hit);
+          local += batch * kHalf;
+          for (size_t k = 0; k < batch; ++k) {
+            uint32_t open = 0;
+            for (uint32_t i = 0; i < kHalf; ++i) open += hit[k * kHalf + i] ? 0u : 1u;
+            judge(batch_points[k], open);
+          }
+          batch = 0;
+        };
+        for (size_t p = b; p < e; ++p) {
+          if (!pick(p)) continue;
+          const Vec3f& nrm = points.normal[p];
+          Vec3f origin = offset_ray_origin(points.position[p], nrm, frame.radius);
+          Vec3f t, bt;
+          orthonormal_basis(nrm, t, bt);
+          HashStream rng(hash_combine(options.seed ^ (0x5eedull + half), p));
+          float su = rng.next(), sv = rng.next();
+          for (uint32_t i = 0; i < kHalf; ++i) {
+            float u, v;
+            rotated_hammersley(i, kHalf, su, sv, u, v);
+            Vec3f l = cosine_hemisphere(u, v);
+            rays[batch * kHalf + i] = {origin, 0.0f, t * l.x + bt * l.y + nrm * l.z, shared_radius[p]};
+          }
+          batch_points[batch++] = uint32_t(p);
+          if (batch == kProbeBatch) flush();
         }
-        batch = 0;
-      };
-      for (size_t p = b; p < e; ++p) {
-        if (!shared[p]) continue;
-        const Vec3f& nrm = points.normal[p];
-        Vec3f origin = offset_ray_origin(points.position[p], nrm, frame.radius);
-        float r_near = shared_radius[p];
-        Vec3f t, bt;
-        orthonormal_basis(nrm, t, bt);
-        HashStream rng(hash_combine(options.seed ^ 0x5eedull, p));
-        float su = rng.next(), sv = rng.next();
-        for (uint32_t i = 0; i < kShareProbes; ++i) {
-          float u, v;
-          rotated_hammersley(i, kShareProbes, su, sv, u, v);
-          Vec3f l = cosine_hemisphere(u, v);
-          rays[batch * kShareProbes + i] = {origin, 0.0f, t * l.x + bt * l.y + nrm * l.z, r_near};
-        }
-        batch_points[batch++] = uint32_t(p);
-        if (batch == kProbeBatch) flush();
-      }
-      if (batch) flush();
-      probe_rays += local;
+        if (batch) flush();
+        probe_rays += local;
+      });
+    };
+    probe(0, [&](size_t p) { return trying[p] && shared[p]; }, [&](uint32_t p, uint32_t open) {
+      first_open[p] = uint8_t(open);
+      unsettled[p] = std::fabs(float(open) / float(kHalf) - shared_open[p]) > kShareProbeFirstHalf;
+    });
+    probe(1, [&](size_t p) { return unsettled[p] != 0; }, [&](uint32_t p, uint32_t open) {
+      float fraction = float(first_open[p] + open) / float(kShareProbes);
+      if (std::fabs(fraction - shared_open[p]) > kShareProbeTolerance) shared[p] = 0;
     });
     rays_near += probe_rays;
+  }
+  };
+  // Computes the points `pick` selects in full: gathers their corners
+  // (adding buffers for corners no earlier pass used), traces their near
+  // fields and the buffer cells they need that no earlier pass traced, and
+  // evaluates them.
+  auto compute_points = [&](const std::function<bool(size_t)>& pick) {
+    clock.restart();
+    gather_for(pick);
+    // The new buffers start untraced and undecided.
+    open_bits.resize(buffers.size() * size_t(W), 0);
+    traced_bits.resize(buffers.size() * size_t(W), 0);
+    open_rays.resize(buffers.size() * size_t(cell_count), 0);
+    if (bounded) hit_offset.resize(buffers.size() * size_t(cell_count) * size_t(cell_rays));
+    inside_decided.resize(buffers.size(), 0);
+    stats.seconds_gather += clock.seconds();
+    clock.restart();
+    trace_near_of("near field", pick);
+    stats.seconds_near += clock.seconds();
+    clock.restart();
+    trace_buffers_for("buffers", pick);
+    stats.seconds_buffers += clock.seconds();
+    clock.restart();
+    evaluate_of("evaluate", pick);
+    stats.seconds_evaluate += clock.seconds();
+  };
+
+  // Records come in levels. The first level is spread over near_record_rings
+  // rings; the points that cannot interpolate it (at creases, rims, where
+  // the records around them face away) choose the next level among
+  // themselves, one ring apart, and try again with every record so far. Only
+  // the points that fail the last level are computed on their own.
+  std::vector<uint8_t> new_record = is_record;
+  const int levels = share_rings > 0 ? std::max(1, options.near_record_levels) : 1;
+  for (int level = 0; level < levels; ++level) {
+    auto fresh = [&](size_t p) { return new_record[p] != 0; };
+    for (size_t p = 0; p < n; ++p)
+      if (new_record[p] && !needs_fallback[p]) record_slot[p] = record_count++;
+    record_visibility.resize(size_t(record_count) * size_t(cell_count), kNotInHemisphere);
+    compute_points(fresh);
+    if (share_rings <= 0) break;
+    clock.restart();
+    finish_records(fresh);
+    std::vector<uint8_t> trying(n, 0);
+    for (size_t p = 0; p < n; ++p) trying[p] = !is_record[p] && !shared[p] && !needs_fallback[p];
+    find_nearby_records(trying);
+    share_pass(trying);
+    stats.seconds_evaluate += clock.seconds();
+    if (level + 1 == levels) break;
+    // The next level: local priority maxima within one ring among the points
+    // still unshared.
+    uint64_t chosen = 0;
+    for (size_t p = 0; p < n; ++p) {
+      new_record[p] = 0;
+      if (!trying[p] || shared[p]) continue;
+      bool top = true;
+      for (uint32_t i = points.neighbor_offsets[p]; i < points.neighbor_offsets[p + 1] && top; ++i) {
+        uint32_t m = points.neighbors[i];
+        if (trying[m] && !shared[m] && priority(m) > priority(p)) top = false;
+      }
+      new_record[p] = top;
+      chosen += top;
+    }
+    if (chosen == 0) break;
+    for (size_t p = 0; p < n; ++p) is_record[p] |= new_record[p];
   }
   uint64_t shared_count = 0;
   for (size_t p = 0; p < n; ++p) shared_count += shared[p];
   stats.points_near_shared = shared_count;
-  stats.seconds_evaluate = clock.seconds();
 
-  // Points that could not share trace their own near field, then the buffer
-  // cells they need that the records did not, and are evaluated.
+  // Points that could not share are computed on their own.
+  auto own_near = [&](size_t p) { return !is_record[p] && !shared[p] && !needs_fallback[p]; };
+  compute_points(own_near);
   clock.restart();
-  auto own_near = [&](size_t p) {
-    return !is_record[p] && !shared[p] && octree.leaf_of(p) != UINT32_MAX;
-  };
-  gather_for(own_near);
-  // The new buffers start untraced and undecided.
-  open_bits.resize(buffers.size() * size_t(W), 0);
-  traced_bits.resize(buffers.size() * size_t(W), 0);
-  open_rays.resize(buffers.size() * size_t(cell_count), 0);
-  if (bounded) hit_offset.resize(buffers.size() * size_t(cell_count) * size_t(cell_rays));
-  inside_decided.resize(buffers.size(), 0);
-  stats.seconds_gather += clock.seconds();
-  clock.restart();
-  trace_near_of("near field", own_near);
-  stats.seconds_near += clock.seconds();
-  clock.restart();
-  trace_buffers_for("buffers", own_near);
-  stats.seconds_buffers += clock.seconds();
-  clock.restart();
-  evaluate_of("evaluate", own_near);
   for (size_t p = 0; p < n; ++p)
     if (shared[p]) result[p] = shared_value[p];
   // A second, wider gather for the points that interpolated: the mean of the

@@ -39,6 +39,7 @@ struct CacheOptions {
   uint32_t fallback_rays = 256; // Monte Carlo rays for points no corner serves
   // Shared near fields (docs/cache.md, measured on armadillo and its subdivisions):
   int near_record_rings = 2;        // records: local priority maxima within this many mesh rings
+  int near_record_levels = 2;       // ... then among the points that cannot share, one ring apart, this many times in all
   int near_share_rings = 5;         // a point reads the records within this many rings (0 = no sharing)
   float near_share_spread = 0.1f;   // ... when their accessibilities differ by at most this
   int near_share_min_records = 2;   // ... and at least this many of them

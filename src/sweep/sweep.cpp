@@ -223,6 +223,8 @@ SweepCacheConfig parse_sweep_cache_config(const std::string& spec) {
       o.near_share_spread = float(number(name, value, 0, 1));
     else if (name == "record_rings" || name == "near_record_rings")
       o.near_record_rings = int(number(name, value, 0, 16));
+    else if (name == "record_levels" || name == "near_record_levels")
+      o.near_record_levels = int(number(name, value, 1, 8));
     else if (name == "min_records" || name == "near_share_min_records")
       o.near_share_min_records = int(number(name, value, 1, 1000));
     else if (name == "share_degrees" || name == "near_share_degrees")
@@ -234,7 +236,7 @@ SweepCacheConfig parse_sweep_cache_config(const std::string& spec) {
     else
       throw bad("unknown name '" + name +
                 "' (quality, k, R, cell_rays, rho, tol, facing, horizon, fallback, rings, spread, record_rings, "
-                "min_records, share_degrees, share_turn, share_reach, smooth)");
+                "record_levels, min_records, share_degrees, share_turn, share_reach, smooth)");
   }
   return c;
 }

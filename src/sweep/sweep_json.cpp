@@ -57,6 +57,7 @@ nlohmann::json cache_options_json(const CacheOptions& o) {
           {"near_share_rings", o.near_share_rings},
           {"near_share_spread", o.near_share_spread},
           {"near_record_rings", o.near_record_rings},
+          {"near_record_levels", o.near_record_levels},
           {"near_share_min_records", o.near_share_min_records},
           {"near_share_degrees", o.near_share_degrees},
           {"near_share_turn_degrees", o.near_share_turn_degrees},
