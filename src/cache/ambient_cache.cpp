@@ -54,6 +54,10 @@ constexpr float kShareMaxOneSided = 0.6f;
 constexpr uint32_t kShareProbes = 8;
 constexpr float kShareProbeTolerance = 0.35f;
 constexpr float kShareProbeFirstHalf = 0.25f;
+// The second gather (below): neighbours facing within this many degrees, and
+// for computed points, within where their normal turns by this many.
+constexpr float kSmoothDegrees = 10.0f;
+constexpr float kSmoothComputedTurnDegrees = 10.0f;
 
 // Random-number domains, so that no two uses of a hash collide.
 enum Domain : uint64_t { kNearCell = 1, kNearBlock = 2, kBufferCell = 3 };
@@ -900,6 +904,18 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
   const float share_turn = std::clamp(options.near_share_turn_degrees, 0.0f, 180.0f) * kPi / 180.0f;
   const float share_reach = std::fmax(options.near_share_reach, 0.0f);
   std::vector<float> record_reach(n, 0.0f);
+  // How fast the normal turns around p: radians per unit length, the fastest
+  // towards a neighbour.
+  auto turn_rate = [&](size_t p) {
+    float rate = 0;
+    for (uint32_t i = points.neighbor_offsets[p]; i < points.neighbor_offsets[p + 1]; ++i) {
+      uint32_t m = points.neighbors[i];
+      float d = length(points.position[m] - points.position[p]);
+      float c = std::clamp(dot(points.normal[m], points.normal[p]), -1.0f, 1.0f);
+      if (d > 0) rate = std::fmax(rate, std::acos(c) / d);
+    }
+    return rate;
+  };
   // What points reading a record need of it besides its visibility.
   auto finish_records = [&](const std::function<bool(size_t)>& pick) {
     parallel_for(n, 1024, [&](size_t b, size_t e) {
@@ -907,14 +923,8 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
         if (!pick(q) || record_slot[q] == UINT32_MAX) continue;
         record_open[q] = compute_near_open_fraction(q);
         record_radius[q] = near_radius(q);
-        float turn_rate = 0;
-      for (uint32_t i = points.neighbor_offsets[q]; i < points.neighbor_offsets[q + 1]; ++i) {
-        uint32_t m = points.neighbors[i];
-        float d = length(points.position[m] - points.position[q]);
-        float c = std::clamp(dot(points.normal[m], points.normal[q]), -1.0f, 1.0f);
-        if (d > 0) turn_rate = std::fmax(turn_rate, std::acos(c) / d);
-      }
-        float turn_reach = turn_rate > 0 ? share_turn / turn_rate : INFINITY;
+        float rate = turn_rate(q);
+        float turn_reach = rate > 0 ? share_turn / rate : INFINITY;
         record_reach[q] = std::fmin(turn_reach, share_reach * record_harmonic[q]);
       }
     });
@@ -1106,23 +1116,35 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
   clock.restart();
   for (size_t p = 0; p < n; ++p)
     if (shared[p]) result[p] = shared_value[p];
-  // A second, wider gather for the points that interpolated: the mean of the
-  // values within share_smooth_rings rings that face the same way and agree
-  // within near_share_spread. What is left of the error there is the buffers'
-  // sampling noise, which neighbouring points read from the same corners; a
-  // wider mean spreads it (measured in docs/cache.md). Computed points keep
-  // their own values: they are where the surface or the occlusion changes.
+  // A second, wider gather: the mean of the values within share_smooth_rings
+  // rings that face within kSmoothDegrees and agree within
+  // near_share_spread. What is left of the error of a point that interpolated
+  // is the buffers' sampling noise, which neighbouring points read from the
+  // same corners; a wider mean spreads it (measured in docs/cache.md).
+  // Computed points are where the surface or the occlusion changes: they take
+  // the mean only as far as the normal around them turns by
+  // kSmoothComputedTurnDegrees, which on a subdivided surface is every ring
+  // (1.7 M-vertex armadillo: their RMSE 0.0124 -> 0.0096) and on a scan
+  // less than one (its bumps would be smoothed away).
   if (options.share_smooth_rings > 0) {
+    const float smooth_cos = std::cos(kSmoothDegrees * kPi / 180.0f);
+    const float computed_turn = kSmoothComputedTurnDegrees * kPi / 180.0f;
     std::vector<float> gathered = result;
     parallel_for(n, 1024, [&](size_t b, size_t e) {
       RingSearch& search = ring_searches.local();
       for (size_t p = b; p < e; ++p) {
-        if (!shared[p]) continue;
+        if (needs_fallback[p] || (!shared[p] && record_slot[p] == UINT32_MAX)) continue;
+        float reach = INFINITY;
+        if (!shared[p]) {
+          float rate = turn_rate(p);
+          reach = std::fmin(rate > 0 ? computed_turn / rate : INFINITY, share_reach * record_harmonic[p]);
+        }
         double sum = 0;
         uint32_t count = 0;
         for (uint32_t q : rings_of(p, options.share_smooth_rings, search)) {
-          if (needs_fallback[q] || octree.leaf_of(q) == UINT32_MAX) continue;
-          if (dot(points.normal[q], points.normal[p]) < share_cos) continue;
+          if (needs_fallback[q]) continue;
+          if (dot(points.normal[q], points.normal[p]) < smooth_cos) continue;
+          if (q != p && !(length(points.position[q] - points.position[p]) <= reach)) continue;
           if (std::fabs(result[q] - result[p]) > options.near_share_spread) continue;
           sum += result[q];
           ++count;
