@@ -123,14 +123,19 @@ float hash_float(uint64_t a, uint64_t b, uint64_t c, uint64_t d) {
 
 CacheOptions cache_preset(const std::string& quality) {
   CacheOptions o;
+  // Measured on the 1.7 M-vertex armadillo (docs/cache.md): fast RMSE 0.014
+  // in 0.55 of the default's time, default 0.0075, accurate 0.0060 in 1.9
+  // times it (k = 4 and R = 12 took 4.7 times it for 0.0058). R = 6 with 3
+  // rays a cell was 10% faster than the default at 0.0078, but its 15-degree
+  // cells blur a crease (0.084 off at a 60-degree groove) and leak 0.035 into
+  // a closed sphere.
   if (quality == "fast") {
-    o.box_size = 16;
-    o.buffer_resolution = 6;
-    o.buffer_cell_rays = 1;
+    o.buffer_resolution = 4;
+    o.buffer_cell_rays = 2;
   } else if (quality == "default" || quality.empty()) {
   } else if (quality == "accurate") {
-    o.box_size = 4;
-    o.buffer_resolution = 12;
+    o.box_size = 8;
+    o.buffer_cell_rays = 4;
   } else {
     throw Error(ErrorCode::usage, "--quality must be fast, default or accurate, got '" + quality + "'");
   }
