@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "cache/ambient_cache.h"
 #include "cache/cube_cells.h"
@@ -13,6 +14,7 @@
 #include "mesh/mesh_io.h"
 #include "reference/monte_carlo.h"
 #include "scenes.h"
+#include "subdivision/subdivision.h"
 
 using namespace aobox;
 
@@ -299,6 +301,30 @@ TEST(Cache, AgreesWithMonteCarloOnBunny) {
   for (size_t i = 0; i < b.cache.size(); ++i) abs_err.push_back(std::fabs(double(b.cache[i]) - b.reference[i]));
   std::sort(abs_err.begin(), abs_err.end());
   EXPECT_LT(abs_err[size_t(0.99 * double(abs_err.size() - 1))], 0.08);
+}
+
+// The second level of records (chosen among the points that could not
+// interpolate the first) lets more points interpolate, for fewer rays, at
+// about the same error; and sharing spreads over a subdivided surface.
+TEST(Cache, SecondLevelOfRecordsSharesMoreForFewerRays) {
+  SubdivisionOptions so;
+  so.levels = 2;
+  Mesh m = subdivide(read_mesh(std::string(AOBOX_MESHES) + "/bunny.obj"), so);
+  CacheOptions one_level;
+  one_level.near_record_levels = 1;
+  Baked one = bake(m, one_level, 512), two = bake(m, CacheOptions());
+  double e1 = rmse(one.cache, one.reference), e2 = rmse(two.cache, one.reference);
+  std::printf("[cache] subdivided bunny: 1 level RMSE %.4f, %.1f rays/pt, %.1f%% shared; 2 levels %.4f, %.1f, %.1f%%\n",
+              e1, double(one.stats.rays_total()) / double(m.vertex_count()),
+              100.0 * double(one.stats.points_near_shared) / double(m.vertex_count()), e2,
+              double(two.stats.rays_total()) / double(m.vertex_count()),
+              100.0 * double(two.stats.points_near_shared) / double(m.vertex_count()));
+  EXPECT_GT(two.stats.points_near_shared, one.stats.points_near_shared);
+  EXPECT_LT(two.stats.rays_total(), one.stats.rays_total());
+  EXPECT_LT(e2, e1 + 0.002);
+  EXPECT_LT(e2, 0.02);
+  // Most of a smooth subdivided surface interpolates.
+  EXPECT_GT(two.stats.points_near_shared, m.vertex_count() / 2);
 }
 
 TEST(Cache, NoSeamAcrossBoxesOfDifferentSizes) {

@@ -118,7 +118,9 @@ TEST(Lightmap, CacheInsideBoxAndSeams) {
     if (mc.map.state[i] == TexelState::baked) sum2 += std::pow(double(cache.map.value[i] - mc.map.value[i]), 2), ++n;
   double rmse = std::sqrt(sum2 / double(n));
   std::printf("RMSE %.5f\n", rmse);
-  EXPECT_LT(rmse, 0.03) << "cache vs MC (1024 rays) over " << n << " texels";
+  // Measured 0.012; 0.032 when records were read regardless of how near
+  // their occluders are (CacheOptions::near_share_reach).
+  EXPECT_LT(rmse, 0.02) << "cache vs MC (1024 rays) over " << n << " texels";
 
   // Seams: the border texels of two charts that meet at a cube edge sample the
   // same edge points; their values must agree.

@@ -495,7 +495,8 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
       // coarse pass.
       double total = 0, fine = 0, inverse = 0;
       for (int w = 0; w < W; ++w)
-        for (uint64_t bits = hemi[w]; bits; bits &= bits - 1) total += dot(nrm, cells.form_factor(w * 64 + __builtin_ctzll(bits)));
+        for (uint64_t bits = hemi[w]; bits; bits &= bits - 1)
+          total += dot(nrm, cells.form_factor(w * 64 + __builtin_ctzll(bits)));
       for (size_t r = 0; r < rays.size(); ++r) {
         hit[r] = std::isfinite(t_hit[r]) ? 1 : 0;
         double omega = std::fmax(0.0f, dot(nrm, cells.form_factor(ray_cell[r])));
@@ -525,7 +526,8 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
       uint64_t local_near = 0, local_segment = 0, local_empty = 0, local_tests = 0;
       for (size_t p = b; p < e; ++p)
         if (pick(p))
-          trace_near(p, rays, ray_cell, hit, t_hit, refine, hit_block, local_near, local_segment, local_empty, local_tests);
+          trace_near(p, rays, ray_cell, hit, t_hit, refine, hit_block, local_near, local_segment, local_empty,
+                     local_tests);
       rays_near += local_near;
       rays_segment += local_segment;
       empty_count += local_empty;
@@ -747,12 +749,13 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
   // Non-records: the accessibility of the records within their rings, each
   // evaluated with the point's own normal and interpolated, when those agree
   // (spread below near_share_spread), face about the same way and lie around
-  // the point; otherwise their own near field and buffers. (Interpolating the
-  // records' own values limits sharing to records facing within a few
-  // degrees: AO changes with the normal, and at 20 degrees they disagree.) (Carrying over only the near field, as a factor A / A_far times
-  // the point's own far field, was tried and made seams where boxes of
-  // different sizes meet: the factor depends on where the near radius puts
-  // the split between near and far, which changes with the box size.)
+  // the point; otherwise their own near field and buffers. (Interpolating
+  // the records' own values limited sharing to records facing within 10
+  // degrees: AO changes with the normal, and at 20 degrees they disagree.
+  // Carrying over only the near field, as a factor A / A_far times the
+  // point's own far field, was tried and made seams where boxes of different
+  // sizes meet: the factor depends on where the near radius puts the split
+  // between near and far, which changes with the box size.)
   std::vector<uint8_t> shared(n, 0);
   std::vector<float> shared_value(n, 1.0f), shared_open(n, 1.0f), shared_radius(n, 0.0f);
   // Cosine-weighted fraction of a record's hemisphere its near field leaves open.
@@ -804,10 +807,10 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
     return search.ring;
   };
   // A record's accessibility seen with normal n: its visibility weighted by
-  // p's cosines over the cells both hemispheres hold. The weights are 14-bit
+  // n's cosines over the cells both hemispheres hold. The weights are 14-bit
   // integers so that the sum over all cells vectorises and is exact: a record
-  // open everywhere reads exactly 1.
-  // Form factors by component, scaled so that no cell's weight exceeds 16383.
+  // open everywhere reads exactly 1. Form factors by component, scaled so
+  // that no cell's weight exceeds 16383.
   const size_t cell_total = size_t(cell_count);
   std::vector<float> form_x(cell_total), form_y(cell_total), form_z(cell_total);
   {
@@ -937,115 +940,115 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
   // One sharing pass over the points marked `trying`, against every record
   // so far.
   auto share_pass = [&](const std::vector<uint8_t>& trying) {
-  parallel_for(n, 1024, [&](size_t b, size_t e) {
-    std::vector<int16_t> weight;
-    for (size_t p = b; p < e; ++p) {
-      if (!trying[p]) continue;
-      bool weighted = false;
-      double wsum = 0, vsum = 0, osum = 0;
-      float radius = 0;  // the records' largest near radius: what their open fraction was measured over
-      float lo = INFINITY, hi = -INFINITY;
-      int agreeing = 0;
-      Vec3f around;
-      for (uint32_t i = nearby_offsets[p]; i < nearby_offsets[p + 1]; ++i) {
-        uint32_t q = nearby_records[i];
-        if (dot(points.normal[q], points.normal[p]) < share_cos) continue;
-        float distance = length(points.position[q] - points.position[p]);
-        if (!(distance <= record_reach[q])) continue;
-        if (!weighted) cell_weights(points.normal[p], weight);
-        weighted = true;
-        float value;
-        if (!seen_with(weight, record_slot[q], value)) continue;
-        double w = 1.0 / (double(distance) + 1e-30);
-        wsum += w;
-        vsum += w * value;
-        osum += w * record_open[q];
-        radius = std::fmax(radius, record_radius[q]);
-        ++agreeing;
-        lo = std::fmin(lo, value);
-        hi = std::fmax(hi, value);
-        Vec3f d = points.position[q] - points.position[p];
-        around += normalize_or_zero(d - points.normal[p] * dot(d, points.normal[p]));
-      }
-      // Interpolate, never extrapolate: the records must lie around the
-      // point (their mean tangent direction short), not all to one side of
-      // it, as they do at a rim or the edge of a contact, where AO jumps.
-      bool surrounded = agreeing > 0 && length(around) <= kShareMaxOneSided * float(agreeing);
-      bool enough = agreeing >= std::max(1, options.near_share_min_records) && surrounded;
-      if (enough && hi - lo <= options.near_share_spread) {
-        shared[p] = 1;
-        shared_value[p] = float(vsum / wsum);
-        shared_open[p] = float(osum / wsum);
-        shared_radius[p] = radius;
-      }
-    }
-  });
-  // A point about to share checks the records against a few probes of its
-  // own: cosine-distributed short rays whose open fraction must match the
-  // records' near-open fraction. This catches what agreement between records
-  // cannot, such as an interior point between two records on a rim.
-  // The probes come in two halves of kShareProbes / 2, each a rotated
-  // Hammersley set: a point whose first half matches within
-  // kShareProbeFirstHalf is settled by it (most are: their near fields are
-  // open), the others trace the second half and are judged on all of them.
-  // Halves the probes of a dense mesh's points.
-  {
-    constexpr uint32_t kHalf = kShareProbes / 2;
-    std::vector<uint8_t> first_open(n, 0), unsettled(n, 0);
-    std::atomic<uint64_t> probe_rays{0};
-    // The probes of up to kProbeBatch points go to the tracer in one call:
-    // a few rays a call cost more in overhead than in tracing.
-    constexpr size_t kProbeBatch = 64;
-    auto probe = [&](uint32_t half, const std::function<bool(size_t)>& pick,
-                     const std::function<void(uint32_t, uint32_t)>& judge) {
-      parallel_for(n, 512, [&](size_t b, size_t e) {
-        enable_fast_float_mode();
-        Ray rays[kProbeBatch * kHalf];
-        uint8_t hit[kProbeBatch * kHalf];
-        uint32_t batch_points[kProbeBatch];
-        size_t batch = 0;
-        uint64_t local = 0;
-        auto flush = [&] {
-          scene.occluded(rays, batch * kHalf, hit);
-          local += batch * kHalf;
-          for (size_t k = 0; k < batch; ++k) {
-            uint32_t open = 0;
-            for (uint32_t i = 0; i < kHalf; ++i) open += hit[k * kHalf + i] ? 0u : 1u;
-            judge(batch_points[k], open);
-          }
-          batch = 0;
-        };
-        for (size_t p = b; p < e; ++p) {
-          if (!pick(p)) continue;
-          const Vec3f& nrm = points.normal[p];
-          Vec3f origin = offset_ray_origin(points.position[p], nrm, frame.radius);
-          Vec3f t, bt;
-          orthonormal_basis(nrm, t, bt);
-          HashStream rng(hash_combine(options.seed ^ (0x5eedull + half), p));
-          float su = rng.next(), sv = rng.next();
-          for (uint32_t i = 0; i < kHalf; ++i) {
-            float u, v;
-            rotated_hammersley(i, kHalf, su, sv, u, v);
-            Vec3f l = cosine_hemisphere(u, v);
-            rays[batch * kHalf + i] = {origin, 0.0f, t * l.x + bt * l.y + nrm * l.z, shared_radius[p]};
-          }
-          batch_points[batch++] = uint32_t(p);
-          if (batch == kProbeBatch) flush();
+    parallel_for(n, 1024, [&](size_t b, size_t e) {
+      std::vector<int16_t> weight;
+      for (size_t p = b; p < e; ++p) {
+        if (!trying[p]) continue;
+        bool weighted = false;
+        double wsum = 0, vsum = 0, osum = 0;
+        float radius = 0;  // the records' largest near radius: what their open fraction was measured over
+        float lo = INFINITY, hi = -INFINITY;
+        int agreeing = 0;
+        Vec3f around;
+        for (uint32_t i = nearby_offsets[p]; i < nearby_offsets[p + 1]; ++i) {
+          uint32_t q = nearby_records[i];
+          if (dot(points.normal[q], points.normal[p]) < share_cos) continue;
+          float distance = length(points.position[q] - points.position[p]);
+          if (!(distance <= record_reach[q])) continue;
+          if (!weighted) cell_weights(points.normal[p], weight);
+          weighted = true;
+          float value;
+          if (!seen_with(weight, record_slot[q], value)) continue;
+          double w = 1.0 / (double(distance) + 1e-30);
+          wsum += w;
+          vsum += w * value;
+          osum += w * record_open[q];
+          radius = std::fmax(radius, record_radius[q]);
+          ++agreeing;
+          lo = std::fmin(lo, value);
+          hi = std::fmax(hi, value);
+          Vec3f d = points.position[q] - points.position[p];
+          around += normalize_or_zero(d - points.normal[p] * dot(d, points.normal[p]));
         }
-        if (batch) flush();
-        probe_rays += local;
+        // Interpolate, never extrapolate: the records must lie around the
+        // point (their mean tangent direction short), not all to one side of
+        // it, as they do at a rim or the edge of a contact, where AO jumps.
+        bool surrounded = agreeing > 0 && length(around) <= kShareMaxOneSided * float(agreeing);
+        bool enough = agreeing >= std::max(1, options.near_share_min_records) && surrounded;
+        if (enough && hi - lo <= options.near_share_spread) {
+          shared[p] = 1;
+          shared_value[p] = float(vsum / wsum);
+          shared_open[p] = float(osum / wsum);
+          shared_radius[p] = radius;
+        }
+      }
+    });
+    // A point about to share checks the records against a few probes of its
+    // own: cosine-distributed short rays whose open fraction must match the
+    // records' near-open fraction. This catches what agreement between records
+    // cannot, such as an interior point between two records on a rim.
+    // The probes come in two halves of kShareProbes / 2, each a rotated
+    // Hammersley set: a point whose first half matches within
+    // kShareProbeFirstHalf is settled by it (most are: their near fields are
+    // open), the others trace the second half and are judged on all of them.
+    // Halves the probes of a dense mesh's points.
+    {
+      constexpr uint32_t kHalf = kShareProbes / 2;
+      std::vector<uint8_t> first_open(n, 0), unsettled(n, 0);
+      std::atomic<uint64_t> probe_rays{0};
+      // The probes of up to kProbeBatch points go to the tracer in one call:
+      // a few rays a call cost more in overhead than in tracing.
+      constexpr size_t kProbeBatch = 64;
+      auto probe = [&](uint32_t half, const std::function<bool(size_t)>& pick,
+                       const std::function<void(uint32_t, uint32_t)>& judge) {
+        parallel_for(n, 512, [&](size_t b, size_t e) {
+          enable_fast_float_mode();
+          Ray rays[kProbeBatch * kHalf];
+          uint8_t hit[kProbeBatch * kHalf];
+          uint32_t batch_points[kProbeBatch];
+          size_t batch = 0;
+          uint64_t local = 0;
+          auto flush = [&] {
+            scene.occluded(rays, batch * kHalf, hit);
+            local += batch * kHalf;
+            for (size_t k = 0; k < batch; ++k) {
+              uint32_t open = 0;
+              for (uint32_t i = 0; i < kHalf; ++i) open += hit[k * kHalf + i] ? 0u : 1u;
+              judge(batch_points[k], open);
+            }
+            batch = 0;
+          };
+          for (size_t p = b; p < e; ++p) {
+            if (!pick(p)) continue;
+            const Vec3f& nrm = points.normal[p];
+            Vec3f origin = offset_ray_origin(points.position[p], nrm, frame.radius);
+            Vec3f t, bt;
+            orthonormal_basis(nrm, t, bt);
+            HashStream rng(hash_combine(options.seed ^ (0x5eedull + half), p));
+            float su = rng.next(), sv = rng.next();
+            for (uint32_t i = 0; i < kHalf; ++i) {
+              float u, v;
+              rotated_hammersley(i, kHalf, su, sv, u, v);
+              Vec3f l = cosine_hemisphere(u, v);
+              rays[batch * kHalf + i] = {origin, 0.0f, t * l.x + bt * l.y + nrm * l.z, shared_radius[p]};
+            }
+            batch_points[batch++] = uint32_t(p);
+            if (batch == kProbeBatch) flush();
+          }
+          if (batch) flush();
+          probe_rays += local;
+        });
+      };
+      probe(0, [&](size_t p) { return trying[p] && shared[p]; }, [&](uint32_t p, uint32_t open) {
+        first_open[p] = uint8_t(open);
+        unsettled[p] = std::fabs(float(open) / float(kHalf) - shared_open[p]) > kShareProbeFirstHalf;
       });
-    };
-    probe(0, [&](size_t p) { return trying[p] && shared[p]; }, [&](uint32_t p, uint32_t open) {
-      first_open[p] = uint8_t(open);
-      unsettled[p] = std::fabs(float(open) / float(kHalf) - shared_open[p]) > kShareProbeFirstHalf;
-    });
-    probe(1, [&](size_t p) { return unsettled[p] != 0; }, [&](uint32_t p, uint32_t open) {
-      float fraction = float(first_open[p] + open) / float(kShareProbes);
-      if (std::fabs(fraction - shared_open[p]) > kShareProbeTolerance) shared[p] = 0;
-    });
-    rays_near += probe_rays;
-  }
+      probe(1, [&](size_t p) { return unsettled[p] != 0; }, [&](uint32_t p, uint32_t open) {
+        float fraction = float(first_open[p] + open) / float(kShareProbes);
+        if (std::fabs(fraction - shared_open[p]) > kShareProbeTolerance) shared[p] = 0;
+      });
+      rays_near += probe_rays;
+    }
   };
   // Computes the points `pick` selects in full: gathers their corners
   // (adding buffers for corners no earlier pass used), traces their near
