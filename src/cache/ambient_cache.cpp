@@ -123,15 +123,18 @@ float hash_float(uint64_t a, uint64_t b, uint64_t c, uint64_t d) {
 
 CacheOptions cache_preset(const std::string& quality) {
   CacheOptions o;
-  // Measured on the 1.7 M-vertex armadillo (docs/cache.md): fast RMSE 0.014
-  // in 0.55 of the default's time, default 0.0075, accurate 0.0060 in 1.9
-  // times it (k = 4 and R = 12 took 4.7 times it for 0.0058). R = 6 with 3
-  // rays a cell was 10% faster than the default at 0.0078, but its 15-degree
-  // cells blur a crease (0.084 off at a 60-degree groove) and leak 0.035 into
-  // a closed sphere.
+  // Measured on the 1.7 M-vertex armadillo (docs/cache.md): fast RMSE 0.013
+  // in 0.7 of the default's time, default 0.0075, accurate 0.0063 in 1.8
+  // times it (k = 4 and R = 12 took 2.3 times as long as accurate for the
+  // same error). R = 4 was faster still (0.014 in half the time) but its
+  // 22-degree cells put 0.27 errors at the cellar lightmap's contacts. R = 6
+  // with 3 rays a cell was 10% faster than the default at 0.0078, but its
+  // 15-degree cells blur a crease (0.084 off at a 60-degree groove) and leak
+  // 0.035 into a closed sphere.
   if (quality == "fast") {
-    o.buffer_resolution = 4;
-    o.buffer_cell_rays = 2;
+    o.box_size = 24;
+    o.buffer_resolution = 6;
+    o.buffer_cell_rays = 1;
   } else if (quality == "default" || quality.empty()) {
   } else if (quality == "accurate") {
     o.box_size = 8;
