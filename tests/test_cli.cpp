@@ -156,6 +156,26 @@ TEST_F(Cli, ReportHasPhasesAndRays) {
     EXPECT_NE(j.find(key), std::string::npos) << key << "\n" << j;
 }
 
+// The CLI runs itself again once with glibc's malloc asking for transparent
+// huge pages (tools/aobox/huge_pages.cpp); the report shows the tunables the
+// bake ran with. A user's own glibc.malloc.hugetlb is kept, and
+// AOBOX_NO_HUGE_PAGES leaves the environment alone.
+TEST_F(Cli, HugePagesTunableIsSetOnceAndCanBeTurnedOff) {
+  std::string out = dir + "/h.ply", report = dir + "/h.json";
+  std::string bake = std::string(" bake ") + AOBOX_MESHES + "/bunny.obj -o " + out + " --rays 4 -q --report " + report;
+  auto tunables = [&](const std::string& env) {
+    CliRun r = aobox::test::run_aobox("env -u GLIBC_TUNABLES " + env + " " + AOBOX_BIN, dir, bake);
+    EXPECT_EQ(r.exit_code, 0) << env << ": " << r.err;
+    std::string j = slurp(report), key = "\"glibc_tunables\": ";
+    size_t at = j.find(key);
+    return at == std::string::npos ? std::string("missing") : j.substr(at + key.size(), j.find_first_of(",\n}", at) - at - key.size());
+  };
+  EXPECT_EQ(tunables(""), "\"glibc.malloc.hugetlb=1\"");
+  EXPECT_EQ(tunables("AOBOX_NO_HUGE_PAGES=1"), "null");
+  EXPECT_EQ(tunables("GLIBC_TUNABLES=glibc.malloc.hugetlb=0"), "\"glibc.malloc.hugetlb=0\"");
+  EXPECT_EQ(tunables("GLIBC_TUNABLES=glibc.malloc.check=0"), "\"glibc.malloc.check=0:glibc.malloc.hugetlb=1\"");
+}
+
 TEST_F(Cli, DistanceLimitsOcclusion) {
   // With a tiny distance almost nothing occludes; unbounded the mean is lower.
   std::string near = dir + "/near.ply", far = dir + "/far.ply";

@@ -1,6 +1,8 @@
 // Adapter: nlohmann::json for the bake report.
 #include <nlohmann/json.hpp>
 
+#include <cstdlib>
+
 #include "bake/bake_job.h"
 
 namespace aobox {
@@ -80,6 +82,11 @@ std::string bake_report_json(const BakeJob& job, const BakeSummary& s) {
                  {"vertices_without_normal", c.vertices_without_normal},
                  {"file_normals_replaced", c.file_normals_replaced}}}};
   j["rays_traced"] = s.rays_traced;
+  // The malloc tunables the bake ran with: the CLI asks for transparent huge
+  // pages (glibc.malloc.hugetlb=1), which changes the times by about 20%
+  // (docs/performance.md), so a report says whether they were on.
+  const char* tunables = std::getenv("GLIBC_TUNABLES");
+  j["glibc_tunables"] = tunables ? nlohmann::json(tunables) : nlohmann::json(nullptr);
   j["seconds"] = {{"load", s.seconds.load},
                   {"subdivide", s.seconds.subdivide},
                   {"build", s.seconds.build},
