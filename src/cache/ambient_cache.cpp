@@ -125,7 +125,7 @@ CacheOptions cache_preset(const std::string& quality) {
   CacheOptions o;
   // Measured on the 1.7 M-vertex armadillo (docs/cache.md): fast RMSE 0.013
   // in 0.7 of the default's time, default 0.0075, accurate 0.0063 in 1.8
-  // times it (k = 4 and R = 12 took 2.3 times as long as accurate for the
+  // times it (k = 4 and R = 12 took 2.4 times as long as accurate for the
   // same error). R = 4 was faster still (0.014 in half the time) but its
   // 22-degree cells put 0.27 errors at the cellar lightmap's contacts. R = 6
   // with 3 rays a cell was 10% faster than the default at 0.0078, but its
