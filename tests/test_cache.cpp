@@ -325,6 +325,15 @@ TEST(Cache, SecondLevelOfRecordsSharesMoreForFewerRays) {
   EXPECT_LT(e2, 0.02);
   // Most of a smooth subdivided surface interpolates.
   EXPECT_GT(two.stats.points_near_shared, m.vertex_count() / 2);
+  // Every point with a box is a record, interpolates or is computed alone.
+  EXPECT_EQ(one.stats.points_records_later, 0u);
+  EXPECT_GT(two.stats.points_records_later, 0u);
+  EXPECT_LT(two.stats.points_records_later, two.stats.points_records);
+  for (const CacheStats* s : {&one.stats, &two.stats}) {
+    uint64_t sum = s->points_records + s->points_near_shared + s->points_computed_alone;
+    EXPECT_LE(sum, s->points);
+    EXPECT_GE(sum + s->points_fallback + s->points_without_normal, s->points);
+  }
 }
 
 TEST(Cache, NoSeamAcrossBoxesOfDifferentSizes) {

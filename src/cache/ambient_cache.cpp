@@ -161,6 +161,9 @@ std::map<std::string, double> CacheStats::as_map() const {
       {"points", double(points)},
       {"points_near_empty", double(points_near_empty)},
       {"points_near_shared", double(points_near_shared)},
+      {"points_records", double(points_records)},
+      {"points_records_later", double(points_records_later)},
+      {"points_computed_alone", double(points_computed_alone)},
       {"points_fallback", double(points_fallback)},
       {"points_without_normal", double(points_without_normal)},
       {"seconds_octree", seconds_octree},
@@ -1116,6 +1119,7 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
     }
     if (chosen == 0) break;
     for (size_t p = 0; p < n; ++p) is_record[p] |= new_record[p];
+    stats.points_records_later += chosen;
   }
   uint64_t shared_count = 0;
   for (size_t p = 0; p < n; ++p) shared_count += shared[p];
@@ -1123,6 +1127,10 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
 
   // Points that could not share are computed on their own.
   auto own_near = [&](size_t p) { return !is_record[p] && !shared[p] && !needs_fallback[p]; };
+  for (size_t p = 0; p < n; ++p) {
+    stats.points_records += is_record[p];
+    stats.points_computed_alone += own_near(p);
+  }
   compute_points(own_near);
   clock.restart();
   for (size_t p = 0; p < n; ++p)

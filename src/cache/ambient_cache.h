@@ -71,6 +71,9 @@ struct CacheStats {
   uint64_t points = 0;
   uint64_t points_near_empty = 0;         // near field empty by the box test: no near rays
   uint64_t points_near_shared = 0;        // accessibility interpolated from neighbouring records
+  uint64_t points_records = 0;            // records, computed in full and read by others (every level)
+  uint64_t points_records_later = 0;      // ... of them chosen among points that could not share
+  uint64_t points_computed_alone = 0;     // could not share: computed in full, read by no one
   uint64_t points_fallback = 0;           // no usable corner: traced directly
   uint64_t points_without_normal = 0;     // baked over the sphere by Monte Carlo
   uint64_t box_tests = 0;                 // box visibility tests run (refinement + near field)

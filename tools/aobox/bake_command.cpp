@@ -38,6 +38,10 @@ void print_cache_stats(const std::map<std::string, double>& m) {
              "without normal {:g}\n",
              100.0 * stat(m, "points_near_empty") / points, 100.0 * stat(m, "points_near_shared") / points,
              stat(m, "points_fallback"), stat(m, "points_without_normal"));
+  fmt::print(stderr, "aobox cache: records {:.1f}% (first level {:.1f}%, later levels {:.1f}%), computed alone {:.1f}%\n",
+             100.0 * stat(m, "points_records") / points,
+             100.0 * (stat(m, "points_records") - stat(m, "points_records_later")) / points,
+             100.0 * stat(m, "points_records_later") / points, 100.0 * stat(m, "points_computed_alone") / points);
   fmt::print(stderr,
              "aobox cache: seconds: octree {:.3f}, gather {:.3f}, near field {:.3f}, buffers {:.3f}, evaluate {:.3f}, "
              "fallback {:.3f}\n",
