@@ -117,7 +117,7 @@ TEST(Lightmap, CacheInsideBoxAndSeams) {
   for (size_t i = 0; i < mc.map.value.size(); ++i)
     if (mc.map.state[i] == TexelState::baked) sum2 += std::pow(double(cache.map.value[i] - mc.map.value[i]), 2), ++n;
   double rmse = std::sqrt(sum2 / double(n));
-  std::printf("RMSE %.5f\n", rmse);
+  std::printf("[lightmap] inside box, D = 0.2: cache vs Monte Carlo RMSE %.4f\n", rmse);
   // Measured 0.012; 0.032 when records were read regardless of how near
   // their occluders are (CacheOptions::near_share_reach).
   EXPECT_LT(rmse, 0.02) << "cache vs MC (1024 rays) over " << n << " texels";

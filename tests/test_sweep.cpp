@@ -195,6 +195,10 @@ TEST(SweepCacheConfig, ParsesOverAPresetAndRefusesNonsense) {
   aobox::SweepCacheConfig rays = aobox::parse_sweep_cache_config("cell_rays=3,smooth=0");
   EXPECT_EQ(rays.options.buffer_cell_rays, 3);
   EXPECT_EQ(rays.options.share_smooth_rings, 0);
+  aobox::SweepCacheConfig reach = aobox::parse_sweep_cache_config("record_levels=1,share_turn=30,share_reach=0.25");
+  EXPECT_EQ(reach.options.near_record_levels, 1);
+  EXPECT_EQ(reach.options.near_share_turn_degrees, 30.0f);
+  EXPECT_EQ(reach.options.near_share_reach, 0.25f);
   aobox::SweepCacheConfig near = aobox::parse_sweep_cache_config("record_rings=2,min_records=3,share_degrees=20");
   EXPECT_EQ(near.options.near_record_rings, 2);
   EXPECT_EQ(near.options.near_share_min_records, 3);
@@ -203,7 +207,8 @@ TEST(SweepCacheConfig, ParsesOverAPresetAndRefusesNonsense) {
   // quality applies first wherever it is written.
   EXPECT_EQ(aobox::parse_sweep_cache_config("k=20,quality=accurate").options.box_size, 20.0f);
   for (const char* bad : {"", "k", "k=", "=3", "k=3", "k=33", "R=1", "R=x", "quality=best", "colour=red", "k=8,,R=8",
-                          "cell_rays=0", "cell_rays=17"})
+                          "cell_rays=0", "cell_rays=17", "record_levels=0", "record_levels=9", "share_turn=181",
+                          "share_reach=-1"})
     EXPECT_THROW(aobox::parse_sweep_cache_config(bad), aobox::Error) << bad;
   // The defaults: three presets; with variations, k and R families.
   EXPECT_EQ(aobox::default_sweep_cache_configs(false).size(), 3u);

@@ -545,8 +545,8 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
   // --- Phase 5: lazy buffers ---------------------------------------------------
   // A cell is traced only if some point that uses the buffer has it in its
   // hemisphere and open in its near field, and only once: the buffers are
-  // traced in two passes, first for the records, then for the points that
-  // could not interpolate (points that interpolate need no buffer at all).
+  // traced in passes, one for each level of records, then one for the points
+  // computed alone (points that interpolate need no buffer at all).
   // Per buffer: cells some of whose rays escaped (open_bits), cells traced,
   // and per cell how many of its rays escaped; with a maximum distance, every
   // ray's hit offset from the corner (D is applied from the reading point).
@@ -917,19 +917,9 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
   // (a box's lightmap: RMSE 0.032 against Monte Carlo without it, 0.012 with).
   const float share_turn = std::clamp(options.near_share_turn_degrees, 0.0f, 180.0f) * kPi / 180.0f;
   const float share_reach = std::fmax(options.near_share_reach, 0.0f);
-  std::vector<float> record_reach(n, 0.0f);
-  // How fast the normal turns around p: radians per unit length, the fastest
-  // towards a neighbour.
-  auto turn_rate = [&](size_t p) {
-    float rate = 0;
-    for (uint32_t i = points.neighbor_offsets[p]; i < points.neighbor_offsets[p + 1]; ++i) {
-      uint32_t m = points.neighbors[i];
-      float d = length(points.position[m] - points.position[p]);
-      float c = std::clamp(dot(points.normal[m], points.normal[p]), -1.0f, 1.0f);
-      if (d > 0) rate = std::fmax(rate, std::acos(c) / d);
-    }
-    return rate;
-  };
+  // Per record: how fast its normal turns (radians per unit length, the
+  // fastest towards a neighbour; the second gather reads it too) and its reach.
+  std::vector<float> record_turn_rate(n, 0.0f), record_reach(n, 0.0f);
   // What points reading a record need of it besides its visibility.
   auto finish_records = [&](const std::function<bool(size_t)>& pick) {
     parallel_for(n, 1024, [&](size_t b, size_t e) {
@@ -937,7 +927,14 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
         if (!pick(q) || record_slot[q] == UINT32_MAX) continue;
         record_open[q] = compute_near_open_fraction(q);
         record_radius[q] = near_radius(q);
-        float rate = turn_rate(q);
+        float rate = 0;
+        for (uint32_t i = points.neighbor_offsets[q]; i < points.neighbor_offsets[q + 1]; ++i) {
+          uint32_t m = points.neighbors[i];
+          float d = length(points.position[m] - points.position[q]);
+          float c = std::clamp(dot(points.normal[m], points.normal[q]), -1.0f, 1.0f);
+          if (d > 0) rate = std::fmax(rate, std::acos(c) / d);
+        }
+        record_turn_rate[q] = rate;
         float turn_reach = rate > 0 ? share_turn / rate : INFINITY;
         record_reach[q] = std::fmin(turn_reach, share_reach * record_harmonic[q]);
       }
@@ -1094,15 +1091,16 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
       if (new_record[p] && !needs_fallback[p]) record_slot[p] = record_count++;
     record_visibility.resize(size_t(record_count) * size_t(cell_count), kNotInHemisphere);
     compute_points(fresh);
-    if (share_rings <= 0) break;
     clock.restart();
-    finish_records(fresh);
+    finish_records(fresh);  // the second gather reads them even without sharing
     std::vector<uint8_t> trying(n, 0);
-    for (size_t p = 0; p < n; ++p) trying[p] = !is_record[p] && !shared[p] && !needs_fallback[p];
-    find_nearby_records(trying);
-    share_pass(trying);
+    if (share_rings > 0) {
+      for (size_t p = 0; p < n; ++p) trying[p] = !is_record[p] && !shared[p] && !needs_fallback[p];
+      find_nearby_records(trying);
+      share_pass(trying);
+    }
     stats.seconds_evaluate += clock.seconds();
-    if (level + 1 == levels) break;
+    if (share_rings <= 0 || level + 1 == levels) break;
     // The next level: local priority maxima within one ring among the points
     // still unshared.
     uint64_t chosen = 0;
@@ -1140,11 +1138,13 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
   // near_share_spread. What is left of the error of a point that interpolated
   // is the buffers' sampling noise, which neighbouring points read from the
   // same corners; a wider mean spreads it (measured in docs/cache.md).
-  // Computed points are where the surface or the occlusion changes: they take
-  // the mean only as far as the normal around them turns by
-  // kSmoothComputedTurnDegrees, which on a subdivided surface is every ring
-  // (1.7 M-vertex armadillo: their RMSE 0.0124 -> 0.0096) and on a scan
-  // less than one (its bumps would be smoothed away).
+  // Records take the mean only as far as their normal turns by
+  // kSmoothComputedTurnDegrees and within near_share_reach of their harmonic
+  // distance, which on a subdivided surface is every ring (1.7 M-vertex
+  // armadillo, R = 6: the computed points' RMSE 0.0124 -> 0.0102) and on a
+  // scan less than one (its bumps would be smoothed away). Points computed
+  // alone keep their own values: they are where the surface or the
+  // occlusion changes.
   if (options.share_smooth_rings > 0) {
     const float smooth_cos = std::cos(kSmoothDegrees * kPi / 180.0f);
     const float computed_turn = kSmoothComputedTurnDegrees * kPi / 180.0f;
@@ -1155,7 +1155,7 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
         if (needs_fallback[p] || (!shared[p] && record_slot[p] == UINT32_MAX)) continue;
         float reach = INFINITY;
         if (!shared[p]) {
-          float rate = turn_rate(p);
+          float rate = record_turn_rate[p];
           reach = std::fmin(rate > 0 ? computed_turn / rate : INFINITY, share_reach * record_harmonic[p]);
         }
         double sum = 0;

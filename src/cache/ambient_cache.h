@@ -46,10 +46,10 @@ struct CacheOptions {
   float near_share_degrees = 20.0f; // ... face within this angle of the point's normal (a smooth surface)
   float near_share_turn_degrees = 40.0f;  // ... lie where a record's normal, turning at its rate, has turned at most this
   float near_share_reach = 0.5f;          // ... and within this x the record's harmonic mean distance to its occluders
-  // A point that interpolated then takes the mean of the values within this
-  // many rings that face the same way and agree with its own within
-  // near_share_spread: a second, wider gather that spreads what is left of
-  // the buffers' noise (0 = off).
+  // Points that interpolated, and records within their reach, then take the
+  // mean of the values within this many rings that face the same way and
+  // agree with their own within near_share_spread: a second, wider gather
+  // that spreads what is left of the buffers' noise (0 = off).
   int share_smooth_rings = 2;
   uint64_t seed = 0;
   float max_distance = INFINITY;  // D in scene units

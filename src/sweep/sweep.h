@@ -62,9 +62,8 @@ std::vector<SweepCacheConfig> default_sweep_cache_configs(bool variations = true
 // refine_facing, horizon or horizon_degrees, fallback or fallback_rays, rings
 // or near_share_rings, spread or near_share_spread, record_rings or
 // near_record_rings, record_levels or near_record_levels, min_records or
-// near_share_min_records, share_degrees or
-// near_share_degrees, share_turn or near_share_turn_degrees, share_reach or
-// near_share_reach, cell_rays or
+// near_share_min_records, share_degrees or near_share_degrees, share_turn or
+// near_share_turn_degrees, share_reach or near_share_reach, cell_rays or
 // buffer_cell_rays, smooth or share_smooth_rings (CacheOptions). The label is
 // the text, the family "custom". Throws aobox::Error (usage) on an unknown
 // name or a value out of range.
