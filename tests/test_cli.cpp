@@ -157,10 +157,11 @@ TEST_F(Cli, ReportHasPhasesAndRays) {
 }
 
 // The CLI runs itself again once with glibc's malloc asking for transparent
-// huge pages (tools/aobox/huge_pages.cpp); the report shows the tunables the
-// bake ran with. A user's own glibc.malloc.hugetlb is kept, and
-// AOBOX_NO_HUGE_PAGES leaves the environment alone.
-TEST_F(Cli, HugePagesTunableIsSetOnceAndCanBeTurnedOff) {
+// huge pages and keeping the memory it frees (tools/aobox/malloc_tunables.cpp);
+// the report shows the tunables the bake ran with. A user's own value of any
+// of them is kept, other tunables are kept, and AOBOX_NO_MALLOC_TUNABLES
+// leaves the environment alone.
+TEST_F(Cli, MallocTunablesAreSetOnceAndCanBeTurnedOff) {
   std::string out = dir + "/h.ply", report = dir + "/h.json";
   std::string bake = std::string(" bake ") + AOBOX_MESHES + "/bunny.obj -o " + out + " --rays 4 -q --report " + report;
   auto tunables = [&](const std::string& env) {
@@ -170,10 +171,13 @@ TEST_F(Cli, HugePagesTunableIsSetOnceAndCanBeTurnedOff) {
     size_t at = j.find(key);
     return at == std::string::npos ? std::string("missing") : j.substr(at + key.size(), j.find_first_of(",\n}", at) - at - key.size());
   };
-  EXPECT_EQ(tunables(""), "\"glibc.malloc.hugetlb=1\"");
-  EXPECT_EQ(tunables("AOBOX_NO_HUGE_PAGES=1"), "null");
-  EXPECT_EQ(tunables("GLIBC_TUNABLES=glibc.malloc.hugetlb=0"), "\"glibc.malloc.hugetlb=0\"");
-  EXPECT_EQ(tunables("GLIBC_TUNABLES=glibc.malloc.check=0"), "\"glibc.malloc.check=0:glibc.malloc.hugetlb=1\"");
+  const std::string keep = "glibc.malloc.mmap_threshold=33554432:glibc.malloc.trim_threshold=68719476736:glibc.malloc.top_pad=268435456";
+  EXPECT_EQ(tunables(""), "\"glibc.malloc.hugetlb=1:" + keep + "\"");
+  EXPECT_EQ(tunables("AOBOX_NO_MALLOC_TUNABLES=1"), "null");
+  EXPECT_EQ(tunables("GLIBC_TUNABLES=glibc.malloc.hugetlb=0"), "\"glibc.malloc.hugetlb=0:" + keep + "\"");
+  EXPECT_EQ(tunables("GLIBC_TUNABLES=glibc.malloc.check=0"), "\"glibc.malloc.check=0:glibc.malloc.hugetlb=1:" + keep + "\"");
+  EXPECT_EQ(tunables("GLIBC_TUNABLES=glibc.malloc.top_pad=0"),
+            "\"glibc.malloc.top_pad=0:glibc.malloc.hugetlb=1:glibc.malloc.mmap_threshold=33554432:glibc.malloc.trim_threshold=68719476736\"");
 }
 
 TEST_F(Cli, DistanceLimitsOcclusion) {

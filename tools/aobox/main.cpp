@@ -7,11 +7,11 @@
 #include <fmt/core.h>
 
 #include "commands.h"
-#include "huge_pages.h"
+#include "malloc_tunables.h"
 #include "core/error.h"
 
 int main(int argc, char** argv) {
-  aobox::cli::run_again_with_huge_pages(argv);
+  aobox::cli::run_again_with_malloc_tunables(argv);
   CLI::App app{"aobox: ambient-occlusion baker for meshes (accessibility, 1 = open)"};
   app.set_version_flag("--version", std::string("aobox ") + AOBOX_VERSION);
   app.require_subcommand(1);
