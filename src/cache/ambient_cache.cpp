@@ -58,6 +58,8 @@ constexpr float kShareProbeFirstHalf = 0.25f;
 // for computed points, within where their normal turns by this many.
 constexpr float kSmoothDegrees = 10.0f;
 constexpr float kSmoothComputedTurnDegrees = 10.0f;
+// ... and a traced neighbour is read at most this many times its own reach away.
+constexpr float kSmoothNeighbourReach = 4.0f;
 
 // Random-number domains, so that no two uses of a hash collide.
 enum Domain : uint64_t { kNearCell = 1, kNearBlock = 2, kBufferCell = 3 };
@@ -123,22 +125,17 @@ float hash_float(uint64_t a, uint64_t b, uint64_t c, uint64_t d) {
 
 CacheOptions cache_preset(const std::string& quality) {
   CacheOptions o;
-  // Measured on the 1.7 M-vertex armadillo (docs/cache.md): fast RMSE 0.013
-  // in 0.7 of the default's time, default 0.0075, accurate 0.0063 in 1.8
-  // times it (k = 4 and R = 12 took 2.4 times as long as accurate for the
-  // same error). R = 4 was faster still (0.014 in half the time) but its
-  // 22-degree cells put 0.27 errors at the cellar lightmap's contacts. R = 6
-  // with 3 rays a cell was 10% faster than the default at 0.0078, but its
-  // 15-degree cells blur a crease (0.084 off at a 60-degree groove) and leak
-  // 0.035 into a closed sphere.
+  // Measured on the 1.7 M-vertex armadillo (docs/cache.md): fast RMSE 0.0091
+  // in 0.6 of the default's time, default 0.0050, accurate 0.0041 in 1.6
+  // times it. All three keep rho = 12, which made the error fall the most
+  // (at rho = 2, with R = 8, the default was at 0.0075 in about the same time).
   if (quality == "fast") {
-    o.box_size = 24;
     o.buffer_resolution = 6;
-    o.buffer_cell_rays = 1;
   } else if (quality == "default" || quality.empty()) {
   } else if (quality == "accurate") {
-    o.box_size = 8;
-    o.buffer_cell_rays = 4;
+    o.box_size = 12;
+    o.buffer_resolution = 12;
+    o.buffer_cell_rays = 3;
   } else {
     throw Error(ErrorCode::usage, "--quality must be fast, default or accurate, got '" + quality + "'");
   }
@@ -367,7 +364,7 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
   // --- Phase 4: near fields ---------------------------------------------------------
   std::vector<uint64_t> near_blocked(n * size_t(W), 0);   // near rays that hit
   std::vector<uint64_t> hemisphere(n * size_t(W), 0);     // cells with n.F > 0
-  // Records' harmonic mean distance to the geometry around them over their
+  // Traced points' harmonic mean distance to the geometry around them over their
   // near field (irradiance caching's validity radius; a ray that reaches
   // r_near counts as a hit there).
   std::vector<float> record_harmonic(n, INFINITY);
@@ -419,10 +416,9 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
     float r_near = near_radius(p);
     float offset = ray_offset_distance(x, frame.radius);
     ++local_tests;
-    const bool measure_distance = is_record[p] != 0;
     if (!bvh.any_above_horizon(x, nrm, r_near, sin_horizon, 4.0f * offset, kNearTestNodes)) {
       ++local_empty;
-      if (measure_distance) record_harmonic[p] = r_near;
+      record_harmonic[p] = r_near;
       return;
     }
     Vec3f origin = offset_ray_origin(x, nrm, frame.radius);
@@ -492,28 +488,26 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
               ray_cell.push_back(cell);
             }
         }
+    // Hit distances, not only hits: the harmonic mean distance limits how far
+    // a record is read (sharing) and how far a record or lone point reads and
+    // is read (the second gather). Cosine-weighted, so that grazing hits on
+    // the point's own curved surface do not dominate; cells not refined were
+    // open to r_near in the coarse pass.
     hit.resize(rays.size());
-    if (measure_distance) {
-      t_hit.resize(rays.size());
-      scene.intersect(rays.data(), rays.size(), t_hit.data());
-      // Cosine-weighted, so that grazing hits on the point's own curved
-      // surface do not dominate; cells not refined were open to r_near in the
-      // coarse pass.
-      double total = 0, fine = 0, inverse = 0;
-      for (int w = 0; w < W; ++w)
-        for (uint64_t bits = hemi[w]; bits; bits &= bits - 1)
-          total += dot(nrm, cells.form_factor(w * 64 + __builtin_ctzll(bits)));
-      for (size_t r = 0; r < rays.size(); ++r) {
-        hit[r] = std::isfinite(t_hit[r]) ? 1 : 0;
-        double omega = std::fmax(0.0f, dot(nrm, cells.form_factor(ray_cell[r])));
-        fine += omega;
-        inverse += omega / double(std::fmax(std::fmin(t_hit[r], r_near), 1e-6f * r_near));
-      }
-      inverse += std::fmax(0.0, total - fine) / r_near;
-      record_harmonic[p] = inverse > 0 ? float(total / inverse) : r_near;
-    } else {
-      scene.occluded(rays.data(), rays.size(), hit.data());
+    t_hit.resize(rays.size());
+    scene.intersect(rays.data(), rays.size(), t_hit.data());
+    double total = 0, fine = 0, inverse = 0;
+    for (int w = 0; w < W; ++w)
+      for (uint64_t bits = hemi[w]; bits; bits &= bits - 1)
+        total += dot(nrm, cells.form_factor(w * 64 + __builtin_ctzll(bits)));
+    for (size_t r = 0; r < rays.size(); ++r) {
+      hit[r] = std::isfinite(t_hit[r]) ? 1 : 0;
+      double omega = std::fmax(0.0f, dot(nrm, cells.form_factor(ray_cell[r])));
+      fine += omega;
+      inverse += omega / double(std::fmax(std::fmin(t_hit[r], r_near), 1e-6f * r_near));
     }
+    inverse += std::fmax(0.0, total - fine) / r_near;
+    record_harmonic[p] = inverse > 0 ? float(total / inverse) : r_near;
     local_near += rays.size();
     for (size_t r = 0; r < rays.size(); ++r)
       if (hit[r]) set_bit(blocked, ray_cell[r]);
@@ -920,6 +914,16 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
   // Per record: how fast its normal turns (radians per unit length, the
   // fastest towards a neighbour; the second gather reads it too) and its reach.
   std::vector<float> record_turn_rate(n, 0.0f), record_reach(n, 0.0f);
+  auto turn_rate = [&](size_t q) {
+    float rate = 0;
+    for (uint32_t i = points.neighbor_offsets[q]; i < points.neighbor_offsets[q + 1]; ++i) {
+      uint32_t m = points.neighbors[i];
+      float d = length(points.position[m] - points.position[q]);
+      float c = std::clamp(dot(points.normal[m], points.normal[q]), -1.0f, 1.0f);
+      if (d > 0) rate = std::fmax(rate, std::acos(c) / d);
+    }
+    return rate;
+  };
   // What points reading a record need of it besides its visibility.
   auto finish_records = [&](const std::function<bool(size_t)>& pick) {
     parallel_for(n, 1024, [&](size_t b, size_t e) {
@@ -927,13 +931,7 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
         if (!pick(q) || record_slot[q] == UINT32_MAX) continue;
         record_open[q] = compute_near_open_fraction(q);
         record_radius[q] = near_radius(q);
-        float rate = 0;
-        for (uint32_t i = points.neighbor_offsets[q]; i < points.neighbor_offsets[q + 1]; ++i) {
-          uint32_t m = points.neighbors[i];
-          float d = length(points.position[m] - points.position[q]);
-          float c = std::clamp(dot(points.normal[m], points.normal[q]), -1.0f, 1.0f);
-          if (d > 0) rate = std::fmax(rate, std::acos(c) / d);
-        }
+        float rate = turn_rate(q);
         record_turn_rate[q] = rate;
         float turn_reach = rate > 0 ? share_turn / rate : INFINITY;
         record_reach[q] = std::fmin(turn_reach, share_reach * record_harmonic[q]);
@@ -1148,21 +1146,34 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
   if (options.share_smooth_rings > 0) {
     const float smooth_cos = std::cos(kSmoothDegrees * kPi / 180.0f);
     const float computed_turn = kSmoothComputedTurnDegrees * kPi / 180.0f;
+    // A traced point's reach limits what it reads, and, kSmoothNeighbourReach
+    // times wider, who reads it: an open point whose reach is large would
+    // otherwise take in a neighbour's wall shadow from far outside that
+    // neighbour's own reach (Stability.DensePatchBesideCoarseTriangle: 0.988
+    // at a corner 1000 from the wall). Reading within 1x the neighbour's
+    // reach measured RMSE 0.0137 on armadillo's scan and 0.0095 on bunny00,
+    // 4x 0.0134 and 0.0084, reading without it 0.0129 and 0.0083.
+    // Points computed alone keep their own values but are read by the
+    // others within their reach too.
+    std::vector<float> smooth_reach(n, INFINITY);
+    parallel_for(n, 4096, [&](size_t b, size_t e) {
+      for (size_t p = b; p < e; ++p) {
+        if (shared[p] || needs_fallback[p]) continue;
+        float rate = record_slot[p] != UINT32_MAX ? record_turn_rate[p] : turn_rate(p);
+        smooth_reach[p] = std::fmin(rate > 0 ? computed_turn / rate : INFINITY, share_reach * record_harmonic[p]);
+      }
+    });
     std::vector<float> gathered = result;
     parallel_for(n, 1024, [&](size_t b, size_t e) {
       RingSearch& search = ring_searches.local();
       for (size_t p = b; p < e; ++p) {
         if (needs_fallback[p] || (!shared[p] && record_slot[p] == UINT32_MAX)) continue;
-        float reach = INFINITY;
-        if (!shared[p]) {
-          float rate = record_turn_rate[p];
-          reach = std::fmin(rate > 0 ? computed_turn / rate : INFINITY, share_reach * record_harmonic[p]);
-        }
         double sum = 0;
         uint32_t count = 0;
         for (uint32_t q : rings_of(p, options.share_smooth_rings, search)) {
           if (needs_fallback[q]) continue;
           if (dot(points.normal[q], points.normal[p]) < smooth_cos) continue;
+          float reach = std::fmin(smooth_reach[p], kSmoothNeighbourReach * smooth_reach[q]);
           if (q != p && !(length(points.position[q] - points.position[p]) <= reach)) continue;
           if (std::fabs(result[q] - result[p]) > options.near_share_spread) continue;
           sum += result[q];

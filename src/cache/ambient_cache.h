@@ -26,13 +26,13 @@ namespace aobox {
 
 struct CacheOptions {
   float box_size = 16.0f;       // k: largest box edge in local point spacings, clamped to [4, 32]
-  int buffer_resolution = 8;    // R: cells per cube face edge (6 R^2 cells a buffer)
+  int buffer_resolution = 10;   // R: cells per cube face edge (6 R^2 cells a buffer)
   // Rays per traced buffer cell, stratified in the cell: a buffer's value is
   // read by every point near its corner, so its sampling noise does not
   // average out between neighbours; it was most of the cache's error
   // (docs/cache.md). Cells hold the fraction of their rays that escape.
   int buffer_cell_rays = 2;
-  float near_factor = 2.0f;     // rho: buffer rays start rho box sizes from their corner
+  float near_factor = 12.0f;    // rho: buffer rays start rho box sizes from their corner
   float refine_tolerance = 0.05f;  // "more than one surface": geometry above a point's plane by this x box size
   float refine_facing = 0.0f;      // ... on a surface turned against the point's (normals' dot below this)
   float horizon_degrees = 3.0f; // near-field geometry lower than this elevation is ignored (<= sin^2 = 0.3% error)
