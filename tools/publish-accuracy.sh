@@ -31,7 +31,7 @@ meshes=(
   "bunny00|../shared/meshes/bunny00.ply|"
   "armadillo|meshes/armadillo.ply|"
   "human|../shared/meshes/human.obj|"
-  "armadillo-sub3|meshes/armadillo.ply|--subdivide 3 --mc-rays 16,32,64,128,256,512"
+  "armadillo-sub3|meshes/armadillo.ply|--subdivide 3 --mc-rays 32,64,128,256,512,1024"
 )
 
 aobox=""

@@ -153,7 +153,7 @@ std::vector<SweepCacheConfig> default_sweep_cache_configs(bool variations) {
     c.options.box_size = k;
     configs.push_back(c);
   }
-  for (int r : {4, 6, 12, 16}) {
+  for (int r : {4, 8, 12, 16}) {
     SweepCacheConfig c{"R=" + std::to_string(r), "buffer_resolution", base};
     c.options.buffer_resolution = r;
     configs.push_back(c);
