@@ -211,17 +211,20 @@ TEST(Cache, NoBoxOrBufferWhereNoPointIs) {
 }
 
 TEST(Cache, InsideClosedSphereIsDark) {
-  // Closed form 0. The cache leaks a little here by parallax: a buffer whose
+  // Closed form 0. The cache can leak here by parallax: a buffer whose
   // corner lies within rho box sizes of the shell skips that part of it, and
   // its rays escape where the point's own near rays fall short of the far
-  // wall (docs/cache.md, measured max 0.021).
+  // wall. With rho = 2 the worst vertex read 0.021; with rho = 12 the near
+  // field reaches the far wall and the leak is 0 (docs/cache.md).
   Mesh m = test::sphere(1.0, 3, true);
   Baked b = bake(m);
-  double sum = 0;
+  double sum = 0, worst = 0;
   for (size_t i = 0; i < b.cache.size(); ++i) {
-    EXPECT_LT(b.cache[i], 0.03f) << "vertex " << i << " source " << int(b.inspection.point_source[i]);
+    EXPECT_LT(b.cache[i], 0.01f) << "vertex " << i << " source " << int(b.inspection.point_source[i]);
     sum += b.cache[i];
+    worst = std::max(worst, double(b.cache[i]));
   }
+  std::printf("[cache] inside closed sphere: mean %.4f max %.4f (closed form 0)\n", sum / double(b.cache.size()), worst);
   EXPECT_LT(sum / double(b.cache.size()), 0.005);
 }
 
@@ -264,14 +267,16 @@ TEST(Cache, VGrooveCreaseMatchesClosedForm) {
     CacheOptions o;
     o.max_distance = 1.0f;  // walls much larger than D: the closed form holds
     Baked b = bake(m, o);
-    double expected = std::sin(half);
+    double expected = std::sin(half), worst = 0;
     for (size_t v = 0; v < m.vertex_count(); ++v) {
       const Vec3d& p = m.positions[v];
       if (std::fabs(p.y) > 1e-9 || p.z > 1e-9 || std::fabs(p.x) > 2.0) continue;
-      // Measured worst 0.052 (60 degrees): the near field's 2 x 2-cell blocks
-      // decide the crease's sharp occlusion edge.
-      EXPECT_NEAR(b.cache[v], expected, 0.06) << degrees << " degrees, x = " << p.x;
+      worst = std::max(worst, std::fabs(b.cache[v] - expected));
+      // Measured worst 0.020 (60 degrees; 0.052 with rho = 2 and R = 8): the
+      // near field's cells decide the crease's sharp occlusion edge.
+      EXPECT_NEAR(b.cache[v], expected, 0.03) << degrees << " degrees, x = " << p.x;
     }
+    std::printf("[cache] %.0f-degree groove: worst crease error %.4f\n", degrees, worst);
   }
 }
 
