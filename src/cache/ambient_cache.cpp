@@ -125,9 +125,9 @@ float hash_float(uint64_t a, uint64_t b, uint64_t c, uint64_t d) {
 
 CacheOptions cache_preset(const std::string& quality) {
   CacheOptions o;
-  // Measured on the 1.7 M-vertex armadillo (docs/cache.md): fast RMSE 0.0091
-  // in 0.6 of the default's time, default 0.0050, accurate 0.0041 in 1.6
-  // times it. All three keep rho = 12, which made the error fall the most
+  // Measured on the 1.7 M-vertex armadillo (docs/cache.md, docs/accuracy.md):
+  // fast RMSE 0.0097 in 0.6 of the default's time, default 0.0052, accurate
+  // 0.0044 in 1.5 times it. All three keep rho = 12, which made the error fall the most
   // (at rho = 2, with R = 8, the default was at 0.0075 in about the same time).
   if (quality == "fast") {
     o.buffer_resolution = 6;
