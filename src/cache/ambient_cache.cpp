@@ -26,7 +26,7 @@ namespace {
 constexpr float kSqrt3 = 1.7320508f;
 // A corner this far (x box size) behind a point's tangent plane still counts
 // as in front: its rays start rho box sizes out, so so shallow a depth hides
-// at most the cells within asin(0.01 / rho) (0.3 degrees at rho = 2) of the
+// at most the cells within asin(0.01 / rho) (0.05 degrees at rho = 12) of the
 // horizon. It matters: a flat floor on a lattice plane has half its corners a
 // rounding error below it, and without them a point is left to corners a whole
 // box above it, whose parallax darkens it.
@@ -665,7 +665,7 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
   // Each record keeps its visibility per direction cell, so that a point
   // interpolating it evaluates it with its own normal (below): 0..254 the
   // open fraction in 254ths, kNotInHemisphere for a cell the record did not
-  // see. 1 byte a cell: 384 bytes a record at R = 8.
+  // see. 1 byte a cell: 600 bytes a record at R = 10.
   constexpr uint8_t kNotInHemisphere = 255;
   std::vector<uint32_t> record_slot(n, UINT32_MAX);  // assigned per level of records
   uint32_t record_count = 0;
