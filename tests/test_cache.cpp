@@ -296,6 +296,40 @@ TEST(Cache, UnderParallelPlaneWithDistance) {
   }
 }
 
+// With a maximum distance D, a buffer whose rays start beyond D plus a box
+// diagonal cannot see anything within D of a point that reads it: it is
+// open everywhere and is neither traced nor given hit storage. With the
+// default rho = 12 every buffer of this scene is such; with rho = 1 they
+// are traced. Both read the closed form.
+TEST(Cache, BuffersThatCannotReachWithinTheDistanceAreNotTraced) {
+  const double h = 1.0, d = 2.0;
+  Mesh m;
+  test::add_grid(m, -8, 8, -8, 8, 0.0, 32, true);
+  test::add_grid(m, -8, 8, -8, 8, h, 8, false);
+  double expected = (h / d) * (h / d);
+  for (float rho : {12.0f, 1.0f}) {
+    CacheOptions o;
+    o.max_distance = float(d);
+    o.near_factor = rho;
+    Baked b = bake(m, o);
+    std::printf("[cache] parallel planes, D = 2, rho = %.0f: %llu buffers, %llu cells traced, %llu buffer rays\n", rho,
+                (unsigned long long)b.stats.buffers, (unsigned long long)b.stats.cells_traced,
+                (unsigned long long)b.stats.rays_buffer);
+    EXPECT_GT(b.stats.buffers, 0u);
+    if (rho > 1) {
+      EXPECT_EQ(b.stats.rays_buffer, 0u);
+      EXPECT_EQ(b.stats.cells_traced, 0u);
+    } else {
+      EXPECT_GT(b.stats.rays_buffer, 0u);
+    }
+    for (size_t v = 0; v < m.vertex_count(); ++v) {
+      const Vec3d& p = m.positions[v];
+      if (p.z != 0.0 || std::fabs(p.x) > 4 || std::fabs(p.y) > 4) continue;
+      EXPECT_NEAR(b.cache[v], expected, 0.05) << "rho " << rho << " at " << p.x << " " << p.y;
+    }
+  }
+}
+
 TEST(Cache, AgreesWithMonteCarloOnBunny) {
   Mesh m = read_mesh(std::string(AOBOX_MESHES) + "/bunny.obj");
   Baked b = bake(m, CacheOptions(), 1024);

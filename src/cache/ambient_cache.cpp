@@ -548,7 +548,15 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
   // Sized as gathering passes add buffers (compute_points below).
   std::vector<uint64_t> open_bits, traced_bits;
   std::vector<uint8_t> open_rays, inside_decided;
+  // With a maximum distance, each buffer's rays' hit offsets, from
+  // hit_base[buffer]; kNoHits for a buffer whose rays would start beyond
+  // t_far: nothing it could hit lies within D of a point that reads it, so
+  // it is open everywhere, untraced and without storage (with rho = 12 and a
+  // short D, most buffers).
+  constexpr size_t kNoHits = SIZE_MAX;
   std::vector<Vec3f> hit_offset;
+  std::vector<size_t> hit_base;
+  auto reaches_nothing = [&](const Buffer& buf) { return !(buf.t_start < buf.t_far); };
   std::atomic<uint64_t> cells_traced{0}, buffer_rays{0}, inside_count{0};
   const auto& triangles = scene.triangles();
   const auto& positions = scene.local_positions();
@@ -582,6 +590,15 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
         Buffer& buf = buffers[bi];
         rays.clear();
         ray_cell.clear();
+        if (reaches_nothing(buf)) {
+          for (int c = 0; c < cell_count; ++c) {
+            if (!((needed[bi * size_t(W) + size_t(c >> 6)].load(std::memory_order_relaxed) >> (c & 63)) & 1u)) continue;
+            set_bit(&traced_bits[bi * size_t(W)], c);
+            set_bit(&open_bits[bi * size_t(W)], c);
+            open_rays[bi * size_t(cell_count) + size_t(c)] = uint8_t(cell_rays);
+          }
+          continue;
+        }
         for (int c = 0; c < cell_count; ++c) {
           if (!((needed[bi * size_t(W) + size_t(c >> 6)].load(std::memory_order_relaxed) >> (c & 63)) & 1u)) continue;
           // cell_rays points of a Hammersley set in the cell, rotated per corner and cell.
@@ -629,7 +646,7 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
         uint8_t* escaped = &open_rays[bi * size_t(cell_count)];
         for (size_t r = 0; r < rays.size(); ++r) {
           if (bounded)  // rays of a cell are consecutive: r % cell_rays is the ray's index in its cell
-            hit_offset[(bi * size_t(cell_count) + size_t(ray_cell[r])) * size_t(cell_rays) + r % size_t(cell_rays)] =
+            hit_offset[hit_base[bi] + size_t(ray_cell[r]) * size_t(cell_rays) + r % size_t(cell_rays)] =
                 std::isfinite(t_hit[r]) ? rays[r].direction * t_hit[r] : Vec3f(INFINITY, 0.0f, 0.0f);
           if (!std::isfinite(t_hit[r])) {
             set_bit(open, ray_cell[r]);
@@ -704,7 +721,8 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
       if (!(use.weight > 0) || buf.inside) continue;
       const uint64_t* open = &open_bits[size_t(use.key) * size_t(W)];
       const uint8_t* escaped = &open_rays[size_t(use.key) * size_t(cell_count)];
-      const Vec3f* hits = bounded ? &hit_offset[size_t(use.key) * size_t(cell_count) * size_t(cell_rays)] : nullptr;
+      const Vec3f* hits =
+          bounded && hit_base[use.key] != kNoHits ? &hit_offset[hit_base[use.key]] : nullptr;
       float sum = 0;
       for (int w = 0; w < W; ++w) {
         // With a maximum distance every cell may be open: a hit farther than
@@ -1062,7 +1080,14 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
     open_bits.resize(buffers.size() * size_t(W), 0);
     traced_bits.resize(buffers.size() * size_t(W), 0);
     open_rays.resize(buffers.size() * size_t(cell_count), 0);
-    if (bounded) hit_offset.resize(buffers.size() * size_t(cell_count) * size_t(cell_rays));
+    if (bounded) {
+      size_t stored = hit_offset.size();
+      for (size_t b = hit_base.size(); b < buffers.size(); ++b) {
+        hit_base.push_back(reaches_nothing(buffers[b]) ? kNoHits : stored);
+        if (hit_base.back() != kNoHits) stored += size_t(cell_count) * size_t(cell_rays);
+      }
+      hit_offset.resize(stored);
+    }
     inside_decided.resize(buffers.size(), 0);
     stats.seconds_gather += clock.seconds();
     clock.restart();
