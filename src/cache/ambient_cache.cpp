@@ -63,6 +63,8 @@ constexpr float kSmoothNeighbourReach = 4.0f;
 
 // Random-number domains, so that no two uses of a hash collide.
 enum Domain : uint64_t { kNearCell = 1, kNearBlock = 2, kBufferCell = 3 };
+constexpr uint64_t kHarmonic = 0x4a7b0c1dull;  // seeds the harmonic-distance rays
+constexpr uint32_t kHarmonicRays = 16;
 
 struct CornerUse {
   uint64_t key;    // lattice key, later replaced by the buffer index
@@ -401,6 +403,35 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
     return rays.size();
   };
 
+  // The harmonic mean distance to the geometry around p within r_near
+  // (irradiance caching's validity radius), from kHarmonicRays
+  // cosine-distributed rays (a rotated Hammersley set) with nearest hits: it
+  // limits how far a record is read (sharing) and how far a record or lone
+  // point reads and is read (the second gather). Cosine-weighted, so that
+  // grazing hits on the point's own curved surface do not dominate. (Taking
+  // it from the near field's own rays made all of them nearest-hit queries,
+  // 30% of the near field's time on the 1.7 M mesh.) Returns the rays traced.
+  auto measure_harmonic = [&](size_t p, const Vec3f& origin, float r_near, std::vector<float>& t_hit) -> uint64_t {
+    const Vec3f& nrm = points.normal[p];
+    Vec3f t, bt;
+    orthonormal_basis(nrm, t, bt);
+    HashStream rng(hash_combine(options.seed ^ kHarmonic, p));
+    float su = rng.next(), sv = rng.next();
+    Ray rays[kHarmonicRays];
+    for (uint32_t i = 0; i < kHarmonicRays; ++i) {
+      float u, v;
+      rotated_hammersley(i, kHarmonicRays, su, sv, u, v);
+      Vec3f l = cosine_hemisphere(u, v);
+      rays[i] = {origin, 0.0f, t * l.x + bt * l.y + nrm * l.z, r_near};
+    }
+    t_hit.resize(kHarmonicRays);
+    scene.intersect(rays, kHarmonicRays, t_hit.data());
+    double inverse = 0;
+    for (uint32_t i = 0; i < kHarmonicRays; ++i) inverse += 1.0 / double(std::fmax(std::fmin(t_hit[i], r_near), 1e-6f * r_near));
+    record_harmonic[p] = float(double(kHarmonicRays) / inverse);
+    return kHarmonicRays;
+  };
+
   // Traces p's near field into near_blocked (and drops corners hidden from p).
   // Makes p's hemisphere mask first: only points that trace need one (records,
   // then the points that cannot interpolate).
@@ -488,27 +519,10 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
               ray_cell.push_back(cell);
             }
         }
-    // Hit distances, not only hits: the harmonic mean distance limits how far
-    // a record is read (sharing) and how far a record or lone point reads and
-    // is read (the second gather). Cosine-weighted, so that grazing hits on
-    // the point's own curved surface do not dominate; cells not refined were
-    // open to r_near in the coarse pass.
     hit.resize(rays.size());
-    t_hit.resize(rays.size());
-    scene.intersect(rays.data(), rays.size(), t_hit.data());
-    double total = 0, fine = 0, inverse = 0;
-    for (int w = 0; w < W; ++w)
-      for (uint64_t bits = hemi[w]; bits; bits &= bits - 1)
-        total += dot(nrm, cells.form_factor(w * 64 + __builtin_ctzll(bits)));
-    for (size_t r = 0; r < rays.size(); ++r) {
-      hit[r] = std::isfinite(t_hit[r]) ? 1 : 0;
-      double omega = std::fmax(0.0f, dot(nrm, cells.form_factor(ray_cell[r])));
-      fine += omega;
-      inverse += omega / double(std::fmax(std::fmin(t_hit[r], r_near), 1e-6f * r_near));
-    }
-    inverse += std::fmax(0.0, total - fine) / r_near;
-    record_harmonic[p] = inverse > 0 ? float(total / inverse) : r_near;
+    scene.occluded(rays.data(), rays.size(), hit.data());
     local_near += rays.size();
+    local_near += measure_harmonic(p, origin, r_near, t_hit);
     for (size_t r = 0; r < rays.size(); ++r)
       if (hit[r]) set_bit(blocked, ray_cell[r]);
     local_segment += drop_hidden_corners(p, rays, hit);
