@@ -123,6 +123,22 @@ float hash_float(uint64_t a, uint64_t b, uint64_t c, uint64_t d) {
   return to_unit_float(hash_combine(hash_combine(a, b), hash_combine(c, d)));
 }
 
+// `count` cosine-distributed rays from origin about normal nrm, up to t_far:
+// a Hammersley set rotated by two numbers drawn from `key` (a point's own
+// probes and harmonic-distance rays).
+void cosine_ray_set(const Vec3f& origin, const Vec3f& nrm, uint64_t key, uint32_t count, float t_far, Ray* out) {
+  Vec3f t, bt;
+  orthonormal_basis(nrm, t, bt);
+  HashStream rng(key);
+  float su = rng.next(), sv = rng.next();
+  for (uint32_t i = 0; i < count; ++i) {
+    float u, v;
+    rotated_hammersley(i, count, su, sv, u, v);
+    Vec3f l = cosine_hemisphere(u, v);
+    out[i] = {origin, 0.0f, t * l.x + bt * l.y + nrm * l.z, t_far};
+  }
+}
+
 }  // namespace
 
 CacheOptions cache_preset(const std::string& quality) {
@@ -412,18 +428,8 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
   // it from the near field's own rays made all of them nearest-hit queries,
   // 30% of the near field's time on the 1.7 M mesh.) Returns the rays traced.
   auto measure_harmonic = [&](size_t p, const Vec3f& origin, float r_near, std::vector<float>& t_hit) -> uint64_t {
-    const Vec3f& nrm = points.normal[p];
-    Vec3f t, bt;
-    orthonormal_basis(nrm, t, bt);
-    HashStream rng(hash_combine(options.seed ^ kHarmonic, p));
-    float su = rng.next(), sv = rng.next();
     Ray rays[kHarmonicRays];
-    for (uint32_t i = 0; i < kHarmonicRays; ++i) {
-      float u, v;
-      rotated_hammersley(i, kHarmonicRays, su, sv, u, v);
-      Vec3f l = cosine_hemisphere(u, v);
-      rays[i] = {origin, 0.0f, t * l.x + bt * l.y + nrm * l.z, r_near};
-    }
+    cosine_ray_set(origin, points.normal[p], hash_combine(options.seed ^ kHarmonic, p), kHarmonicRays, r_near, rays);
     t_hit.resize(kHarmonicRays);
     scene.intersect(rays, kHarmonicRays, t_hit.data());
     double inverse = 0;
@@ -604,17 +610,15 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
         Buffer& buf = buffers[bi];
         rays.clear();
         ray_cell.clear();
-        if (reaches_nothing(buf)) {
-          for (int c = 0; c < cell_count; ++c) {
-            if (!((needed[bi * size_t(W) + size_t(c >> 6)].load(std::memory_order_relaxed) >> (c & 63)) & 1u)) continue;
+        const bool open_untraced = reaches_nothing(buf);
+        for (int c = 0; c < cell_count; ++c) {
+          if (!((needed[bi * size_t(W) + size_t(c >> 6)].load(std::memory_order_relaxed) >> (c & 63)) & 1u)) continue;
+          if (open_untraced) {  // every ray escapes: decided without tracing
             set_bit(&traced_bits[bi * size_t(W)], c);
             set_bit(&open_bits[bi * size_t(W)], c);
             open_rays[bi * size_t(cell_count) + size_t(c)] = uint8_t(cell_rays);
+            continue;
           }
-          continue;
-        }
-        for (int c = 0; c < cell_count; ++c) {
-          if (!((needed[bi * size_t(W) + size_t(c >> 6)].load(std::memory_order_relaxed) >> (c & 63)) & 1u)) continue;
           // cell_rays points of a Hammersley set in the cell, rotated per corner and cell.
           float shift_u = hash_float(options.seed, keys[bi], c, kBufferCell);
           float shift_v = hash_float(options.seed, keys[bi], c, kBufferCell + 16);
@@ -1055,16 +1059,8 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
             if (!pick(p)) continue;
             const Vec3f& nrm = points.normal[p];
             Vec3f origin = offset_ray_origin(points.position[p], nrm, frame.radius);
-            Vec3f t, bt;
-            orthonormal_basis(nrm, t, bt);
-            HashStream rng(hash_combine(options.seed ^ (0x5eedull + half), p));
-            float su = rng.next(), sv = rng.next();
-            for (uint32_t i = 0; i < kHalf; ++i) {
-              float u, v;
-              rotated_hammersley(i, kHalf, su, sv, u, v);
-              Vec3f l = cosine_hemisphere(u, v);
-              rays[batch * kHalf + i] = {origin, 0.0f, t * l.x + bt * l.y + nrm * l.z, shared_radius[p]};
-            }
+            cosine_ray_set(origin, nrm, hash_combine(options.seed ^ (0x5eedull + half), p), kHalf, shared_radius[p],
+                           &rays[batch * kHalf]);
             batch_points[batch++] = uint32_t(p);
             if (batch == kProbeBatch) flush();
           }
