@@ -154,6 +154,9 @@ TEST_F(Cli, ReportHasPhasesAndRays) {
   std::string j = slurp(report);
   for (const char* key : {"\"aobox_version\"", "\"rays_traced\": 29424", "\"load\"", "\"build\"", "\"bake\"", "\"write\"", "\"vertices\": 1839"})
     EXPECT_NE(j.find(key), std::string::npos) << key << "\n" << j;
+  // The cache's settings, as the sweep's JSON gives them (one function).
+  for (const char* key : {"\"buffer_resolution\": 10", "\"near_factor\": 12.0", "\"refine_facing\"", "\"near_share_reach\""})
+    EXPECT_NE(j.find(key), std::string::npos) << key << "\n" << j;
 }
 
 // The CLI runs itself again once with glibc's malloc asking for transparent

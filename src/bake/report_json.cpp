@@ -4,6 +4,7 @@
 #include <cstdlib>
 
 #include "bake/bake_job.h"
+#include "cache/cache_options_json.h"
 
 namespace aobox {
 
@@ -41,23 +42,7 @@ std::string bake_report_json(const BakeJob& job, const BakeSummary& s) {
   j["output"] = job.output;
   j["options"] = {{"method", to_string(job.method)},
                   {"rays", job.monte_carlo.rays},
-                  {"cache",
-                   {{"box_size", job.cache.box_size},
-                    {"buffer_resolution", job.cache.buffer_resolution},
-                    {"buffer_cell_rays", job.cache.buffer_cell_rays},
-                    {"share_smooth_rings", job.cache.share_smooth_rings},
-                    {"near_factor", job.cache.near_factor},
-                    {"refine_tolerance", job.cache.refine_tolerance},
-                    {"horizon_degrees", job.cache.horizon_degrees},
-                    {"fallback_rays", job.cache.fallback_rays},
-                    {"near_record_rings", job.cache.near_record_rings},
-                    {"near_record_levels", job.cache.near_record_levels},
-                    {"near_share_rings", job.cache.near_share_rings},
-                    {"near_share_spread", job.cache.near_share_spread},
-                    {"near_share_min_records", job.cache.near_share_min_records},
-                    {"near_share_degrees", job.cache.near_share_degrees},
-                    {"near_share_turn_degrees", job.cache.near_share_turn_degrees},
-                    {"near_share_reach", job.cache.near_share_reach}}},
+                  {"cache", cache_options_json(job.cache)},
                   {"seed", job.monte_carlo.seed},
                   {"threads", s.threads},
                   {"max_distance_world", number_or_null(s.max_distance)},
@@ -83,7 +68,8 @@ std::string bake_report_json(const BakeJob& job, const BakeSummary& s) {
                  {"file_normals_replaced", c.file_normals_replaced}}}};
   j["rays_traced"] = s.rays_traced;
   // The malloc tunables the bake ran with: the CLI asks for transparent huge
-  // pages (glibc.malloc.hugetlb=1), which changes the times by about 20%
+  // pages and for freed memory to be kept (tools/aobox/malloc_tunables.cpp),
+  // which changes the load, subdivision and build times a lot
   // (docs/performance.md), so a report says whether they were on.
   const char* tunables = std::getenv("GLIBC_TUNABLES");
   j["glibc_tunables"] = tunables ? nlohmann::json(tunables) : nlohmann::json(nullptr);
