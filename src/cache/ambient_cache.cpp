@@ -385,7 +385,7 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
   // Traced points' harmonic mean distance to the geometry around them over their
   // near field (irradiance caching's validity radius; a ray that reaches
   // r_near counts as a hit there).
-  std::vector<float> record_harmonic(n, INFINITY);
+  std::vector<float> harmonic_distance(n, INFINITY);
   std::atomic<uint64_t> rays_near{0}, rays_segment{0}, empty_count{0}, box_tests{0};
   // The near radius reaches past what every corner's buffer skips.
   auto near_radius = [&](size_t p) {
@@ -434,7 +434,7 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
     scene.intersect(rays, kHarmonicRays, t_hit.data());
     double inverse = 0;
     for (uint32_t i = 0; i < kHarmonicRays; ++i) inverse += 1.0 / double(std::fmax(std::fmin(t_hit[i], r_near), 1e-6f * r_near));
-    record_harmonic[p] = float(double(kHarmonicRays) / inverse);
+    harmonic_distance[p] = float(double(kHarmonicRays) / inverse);
     return kHarmonicRays;
   };
 
@@ -455,7 +455,7 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
     ++local_tests;
     if (!bvh.any_above_horizon(x, nrm, r_near, sin_horizon, 4.0f * offset, kNearTestNodes)) {
       ++local_empty;
-      record_harmonic[p] = r_near;
+      harmonic_distance[p] = r_near;
       return;
     }
     Vec3f origin = offset_ray_origin(x, nrm, frame.radius);
@@ -970,7 +970,7 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
         float rate = turn_rate(q);
         record_turn_rate[q] = rate;
         float turn_reach = rate > 0 ? share_turn / rate : INFINITY;
-        record_reach[q] = std::fmin(turn_reach, share_reach * record_harmonic[q]);
+        record_reach[q] = std::fmin(turn_reach, share_reach * harmonic_distance[q]);
       }
     });
   };
@@ -1195,7 +1195,7 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
       for (size_t p = b; p < e; ++p) {
         if (shared[p] || needs_fallback[p]) continue;
         float rate = record_slot[p] != UINT32_MAX ? record_turn_rate[p] : turn_rate(p);
-        smooth_reach[p] = std::fmin(rate > 0 ? computed_turn / rate : INFINITY, share_reach * record_harmonic[p]);
+        smooth_reach[p] = std::fmin(rate > 0 ? computed_turn / rate : INFINITY, share_reach * harmonic_distance[p]);
       }
     });
     std::vector<float> gathered = result;
