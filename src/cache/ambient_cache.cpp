@@ -443,7 +443,7 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
   // then the points that cannot interpolate).
   auto trace_near = [&](size_t p, std::vector<Ray>& rays, std::vector<int>& ray_cell, std::vector<uint8_t>& hit,
                         std::vector<float>& t_hit,
-                        std::vector<uint8_t>& refine, std::vector<uint8_t>& hit_block, uint64_t& local_near,
+                        std::vector<uint8_t>& refine, std::vector<uint8_t>& hit_block, std::vector<int>& coarse_cell, uint64_t& local_near,
                         uint64_t& local_segment, uint64_t& local_empty, uint64_t& local_tests) {
     const Vec3f& nrm = points.normal[p];
     cells.hemisphere_mask(nrm, &hemisphere[p * size_t(W)]);
@@ -463,6 +463,7 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
     int blocks_per_edge = R / span;
     refine.assign(size_t(6 * blocks_per_edge * blocks_per_edge), 0);
     hit_block.assign(refine.size(), 0);
+    coarse_cell.assign(refine.size(), -1);
     rays.clear();
     ray_cell.clear();
     for (int f = 0; f < 6; ++f)
@@ -478,12 +479,18 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
             refine[size_t(block)] = 1;  // no coarse level: trace every cell
             continue;
           }
-          Vec3f d = cells.block_direction(cell0, span, hash_float(options.seed, p, block, kNearBlock),
-                                          hash_float(options.seed, p, block, kNearBlock + 16));
-          if (dot(d, nrm) <= 0.0f) {
+          float a = hash_float(options.seed, p, block, kNearBlock), b = hash_float(options.seed, p, block, kNearBlock + 16);
+          Vec3f d = cells.block_direction(cell0, span, a, b);
+          float elevation = dot(d, nrm);
+          if (elevation <= 0.0f) {
             refine[size_t(block)] = 1;  // sample fell below the horizon: decide per cell
             continue;
           }
+          // The sample is uniform within the cell it falls in, so it is that
+          // cell's own sample if the block is refined; not where the fine pass
+          // would aim a grazing ray instead.
+          int in_cell = cell0 + std::min(span - 1, int(b * float(span))) * R + std::min(span - 1, int(a * float(span)));
+          if (elevation > kGrazingElevation) coarse_cell[size_t(block)] = in_cell;
           rays.push_back({origin, 0.0f, d, r_near});
           ray_cell.push_back(block);
         }
@@ -511,11 +518,16 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
     for (int f = 0; f < 6; ++f)
       for (int bj = 0; bj < blocks_per_edge; ++bj)
         for (int bi = 0; bi < blocks_per_edge; ++bi) {
-          if (!refine[size_t((f * blocks_per_edge + bj) * blocks_per_edge + bi)]) continue;
+          int block = (f * blocks_per_edge + bj) * blocks_per_edge + bi;
+          if (!refine[size_t(block)]) continue;
           for (int dj = 0; dj < span; ++dj)
             for (int di = 0; di < span; ++di) {
               int cell = (f * R + bj * span + dj) * R + bi * span + di;
               if (!test_bit(hemi, cell)) continue;
+              if (cell == coarse_cell[size_t(block)]) {  // traced in the coarse pass
+                if (hit_block[size_t(block)]) set_bit(blocked, cell);
+                continue;
+              }
               Vec3f d = cells.direction(cell, hash_float(options.seed, p, cell, kNearCell),
                                         hash_float(options.seed, p, cell, kNearCell + 16));
               // A cell that straddles the horizon gets a grazing ray in the same
@@ -542,11 +554,12 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
       std::vector<Ray> rays;
       std::vector<int> ray_cell;
       std::vector<uint8_t> hit, refine, hit_block;
+      std::vector<int> coarse_cell;
       std::vector<float> t_hit;
       uint64_t local_near = 0, local_segment = 0, local_empty = 0, local_tests = 0;
       for (size_t p = b; p < e; ++p)
         if (pick(p))
-          trace_near(p, rays, ray_cell, hit, t_hit, refine, hit_block, local_near, local_segment, local_empty,
+          trace_near(p, rays, ray_cell, hit, t_hit, refine, hit_block, coarse_cell, local_near, local_segment, local_empty,
                      local_tests);
       rays_near += local_near;
       rays_segment += local_segment;
