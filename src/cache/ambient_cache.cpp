@@ -380,8 +380,15 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
   stats.seconds_gather = clock.seconds();
 
   // --- Phase 4: near fields ---------------------------------------------------------
-  std::vector<uint64_t> near_blocked(n * size_t(W), 0);   // near rays that hit
-  std::vector<uint64_t> hemisphere(n * size_t(W), 0);     // cells with n.F > 0
+  // Per traced point (records and points computed alone, about a tenth of
+  // all), W words from near_word(p): slots are given as passes pick points,
+  // so the other points' masks are never allocated (260 MB on the 1.7 M
+  // mesh, and memory is slow to touch the first time: docs/performance.md).
+  std::vector<uint64_t> near_blocked;   // near rays that hit
+  std::vector<uint64_t> hemisphere;     // cells with n.F > 0
+  std::vector<uint32_t> traced_slot(n, UINT32_MAX);
+  uint32_t traced_count = 0;
+  auto near_word = [&](size_t p) { return size_t(traced_slot[p]) * size_t(W); };
   // Traced points' harmonic mean distance to the geometry around them over their
   // near field (irradiance caching's validity radius; a ray that reaches
   // r_near counts as a hit there).
@@ -446,9 +453,9 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
                         std::vector<uint8_t>& refine, std::vector<uint8_t>& hit_block, std::vector<int>& coarse_cell, uint64_t& local_near,
                         uint64_t& local_segment, uint64_t& local_empty, uint64_t& local_tests) {
     const Vec3f& nrm = points.normal[p];
-    cells.hemisphere_mask(nrm, &hemisphere[p * size_t(W)]);
-    const uint64_t* hemi = &hemisphere[p * size_t(W)];
-    uint64_t* blocked = &near_blocked[p * size_t(W)];
+    cells.hemisphere_mask(nrm, &hemisphere[near_word(p)]);
+    const uint64_t* hemi = &hemisphere[near_word(p)];
+    uint64_t* blocked = &near_blocked[near_word(p)];
     const Vec3f& x = points.position[p];
     float r_near = near_radius(p);
     float offset = ray_offset_distance(x, frame.radius);
@@ -602,7 +609,7 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
         for (uint32_t u = use_offsets[p]; u < use_offsets[p + 1]; ++u) {
           if (!(uses[u].weight > 0)) continue;
           for (int w = 0; w < W; ++w) {
-            uint64_t bits = hemisphere[p * size_t(W) + size_t(w)] & ~near_blocked[p * size_t(W) + size_t(w)] &
+            uint64_t bits = hemisphere[near_word(p) + size_t(w)] & ~near_blocked[near_word(p) + size_t(w)] &
                             ~traced_bits[size_t(uses[u].key) * size_t(W) + size_t(w)];
             if (bits) needed[size_t(uses[u].key) * size_t(W) + size_t(w)].fetch_or(bits, std::memory_order_relaxed);
           }
@@ -723,8 +730,8 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
   auto evaluate = [&](size_t p, std::vector<float>& omega, std::vector<float>& visibility) {
     const Vec3f& nrm = points.normal[p];
     const Vec3f& x = points.position[p];
-    const uint64_t* hemi = &hemisphere[p * size_t(W)];
-    const uint64_t* blocked = &near_blocked[p * size_t(W)];
+    const uint64_t* hemi = &hemisphere[near_word(p)];
+    const uint64_t* blocked = &near_blocked[near_word(p)];
     float weight_sum = 0;
     for (uint32_t u = use_offsets[p]; u < use_offsets[p + 1]; ++u)
       if (uses[u].weight > 0 && !buffers[uses[u].key].inside) weight_sum += uses[u].weight;
@@ -809,8 +816,8 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
   std::vector<float> shared_value(n, 1.0f), shared_open(n, 1.0f), shared_radius(n, 0.0f);
   // Cosine-weighted fraction of a record's hemisphere its near field leaves open.
   auto compute_near_open_fraction = [&](size_t q) {
-    const uint64_t* hemi = &hemisphere[q * size_t(W)];
-    const uint64_t* blocked = &near_blocked[q * size_t(W)];
+    const uint64_t* hemi = &hemisphere[near_word(q)];
+    const uint64_t* blocked = &near_blocked[near_word(q)];
     double open = 0, total = 0;
     for (int c = 0; c < cell_count; ++c) {
       if (!test_bit(hemi, c)) continue;
@@ -1114,6 +1121,10 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
     inside_decided.resize(buffers.size(), 0);
     stats.seconds_gather += clock.seconds();
     clock.restart();
+    for (size_t p = 0; p < n; ++p)
+      if (pick(p) && traced_slot[p] == UINT32_MAX) traced_slot[p] = traced_count++;
+    near_blocked.resize(size_t(traced_count) * size_t(W), 0);
+    hemisphere.resize(size_t(traced_count) * size_t(W), 0);
     trace_near_of("near field", pick);
     stats.seconds_near += clock.seconds();
     clock.restart();
