@@ -95,6 +95,19 @@ TEST(CubeCells, JitteredDirectionsStayInTheirCell) {
   EXPECT_EQ(set, 3 * 64);  // the +z face and the upper halves of the four side faces
 }
 
+TEST(CubeCells, CellOfADirectionIsTheCellItWasDrawnIn) {
+  for (int resolution : {1, 8, 10}) {
+    CubeCells cells(resolution);
+    for (int c = 0; c < cells.count(); ++c)
+      for (float a : {0.01f, 0.5f, 0.99f})
+        for (float b : {0.02f, 0.6f, 0.98f}) {
+          Vec3f d = cells.direction(c, a, b);
+          EXPECT_EQ(cells.cell_of(d), c) << "resolution " << resolution << " a " << a << " b " << b;
+          EXPECT_EQ(cells.cell_of(d * 3.5f), c);  // any length
+        }
+  }
+}
+
 TEST(BoxVisibility, HandMadeCases) {
   std::vector<Vec3f> v = {
       {0.2f, 0.2f, 0.5f}, {0.8f, 0.2f, 0.5f}, {0.5f, 0.8f, 0.5f},    // 0-2: inside the unit box, z = 0.5

@@ -72,6 +72,19 @@ struct CornerUse {
   uint32_t depth;  // depth of the box through which it was gathered
 };
 
+// One thread's working storage for tracing near fields, reused from point
+// to point.
+struct NearScratch {
+  std::vector<Ray> rays;
+  std::vector<int> ray_cell;            // the block or cell of each ray
+  std::vector<uint8_t> hit;
+  std::vector<float> t_hit;             // the harmonic-distance rays' hits
+  std::vector<uint8_t> refine;          // per block: trace its cells
+  std::vector<uint8_t> hit_block;       // per block: its coarse sample hit
+  std::vector<uint8_t> has_sample;      // per block: a harmonic-distance ray fell in it
+  std::vector<int> coarse_cell;         // per block: the cell its coarse sample fell in, or -1
+};
+
 struct Buffer {
   Vec3f position;
   float t_start = 0;   // rays start here: rho x the smallest box using the corner
@@ -434,8 +447,7 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
   // grazing hits on the point's own curved surface do not dominate. (Taking
   // it from the near field's own rays made all of them nearest-hit queries,
   // 30% of the near field's time on the 1.7 M mesh.) Returns the rays traced.
-  auto measure_harmonic = [&](size_t p, const Vec3f& origin, float r_near, std::vector<float>& t_hit) -> uint64_t {
-    Ray rays[kHarmonicRays];
+  auto measure_harmonic = [&](size_t p, const Vec3f& origin, float r_near, std::vector<float>& t_hit, Ray* rays) -> uint64_t {
     cosine_ray_set(origin, points.normal[p], hash_combine(options.seed ^ kHarmonic, p), kHarmonicRays, r_near, rays);
     t_hit.resize(kHarmonicRays);
     scene.intersect(rays, kHarmonicRays, t_hit.data());
@@ -448,10 +460,16 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
   // Traces p's near field into near_blocked (and drops corners hidden from p).
   // Makes p's hemisphere mask first: only points that trace need one (records,
   // then the points that cannot interpolate).
-  auto trace_near = [&](size_t p, std::vector<Ray>& rays, std::vector<int>& ray_cell, std::vector<uint8_t>& hit,
-                        std::vector<float>& t_hit,
-                        std::vector<uint8_t>& refine, std::vector<uint8_t>& hit_block, std::vector<int>& coarse_cell, uint64_t& local_near,
-                        uint64_t& local_segment, uint64_t& local_empty, uint64_t& local_tests) {
+  auto trace_near = [&](size_t p, NearScratch& scratch, uint64_t& local_near, uint64_t& local_segment,
+                        uint64_t& local_empty, uint64_t& local_tests) {
+    std::vector<Ray>& rays = scratch.rays;
+    std::vector<int>& ray_cell = scratch.ray_cell;
+    std::vector<uint8_t>& hit = scratch.hit;
+    std::vector<float>& t_hit = scratch.t_hit;
+    std::vector<uint8_t>& refine = scratch.refine;
+    std::vector<uint8_t>& hit_block = scratch.hit_block;
+    std::vector<uint8_t>& has_sample = scratch.has_sample;
+    std::vector<int>& coarse_cell = scratch.coarse_cell;
     const Vec3f& nrm = points.normal[p];
     cells.hemisphere_mask(nrm, &hemisphere[near_word(p)]);
     const uint64_t* hemi = &hemisphere[near_word(p)];
@@ -466,11 +484,32 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
       return;
     }
     Vec3f origin = offset_ray_origin(x, nrm, frame.radius);
+    Ray harmonic_rays[kHarmonicRays];
+    local_near += measure_harmonic(p, origin, r_near, t_hit, harmonic_rays);
     // Coarse pass: one short ray per block of span x span cells.
     int blocks_per_edge = R / span;
     refine.assign(size_t(6 * blocks_per_edge * blocks_per_edge), 0);
     hit_block.assign(refine.size(), 0);
     coarse_cell.assign(refine.size(), -1);
+    has_sample.assign(refine.size(), 0);
+    // The harmonic-distance rays are near-field samples too: the first one in
+    // a block is its coarse sample (and its cell's sample if it is refined).
+    // Cosine-distributed, so it estimates the cell's cosine-weighted
+    // visibility, which is what the cell contributes. 7% fewer near rays on
+    // the 1.7 M mesh at the same RMSE (docs/cache.md).
+    if (span > 1)
+      for (uint32_t i = 0; i < kHarmonicRays; ++i) {
+        const Vec3f& d = harmonic_rays[i].direction;
+        if (!(dot(d, nrm) > kGrazingElevation)) continue;
+        int cell = cells.cell_of(d);
+        if (!test_bit(hemi, cell)) continue;
+        int face = cell / (R * R), j = (cell / R) % R, ii = cell % R;
+        int block = (face * blocks_per_edge + j / span) * blocks_per_edge + ii / span;
+        if (has_sample[size_t(block)]) continue;
+        has_sample[size_t(block)] = 1;
+        coarse_cell[size_t(block)] = cell;
+        hit_block[size_t(block)] = t_hit[i] < r_near;
+      }
     rays.clear();
     ray_cell.clear();
     for (int f = 0; f < 6; ++f)
@@ -482,6 +521,7 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
             for (int di = 0; di < span; ++di) any |= test_bit(hemi, cell0 + dj * R + di);
           if (!any) continue;
           int block = (f * blocks_per_edge + bj) * blocks_per_edge + bi;
+          if (has_sample[size_t(block)]) continue;  // a harmonic-distance ray fell in it
           if (span == 1) {
             refine[size_t(block)] = 1;  // no coarse level: trace every cell
             continue;
@@ -547,7 +587,6 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
     hit.resize(rays.size());
     scene.occluded(rays.data(), rays.size(), hit.data());
     local_near += rays.size();
-    local_near += measure_harmonic(p, origin, r_near, t_hit);
     for (size_t r = 0; r < rays.size(); ++r)
       if (hit[r]) set_bit(blocked, ray_cell[r]);
     local_segment += drop_hidden_corners(p, rays, hit);
@@ -558,16 +597,10 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
     ProgressCounter counter(progress, phase, n);
     parallel_for(n, 256, [&](size_t b, size_t e) {
       enable_fast_float_mode();
-      std::vector<Ray> rays;
-      std::vector<int> ray_cell;
-      std::vector<uint8_t> hit, refine, hit_block;
-      std::vector<int> coarse_cell;
-      std::vector<float> t_hit;
+      NearScratch scratch;
       uint64_t local_near = 0, local_segment = 0, local_empty = 0, local_tests = 0;
       for (size_t p = b; p < e; ++p)
-        if (pick(p))
-          trace_near(p, rays, ray_cell, hit, t_hit, refine, hit_block, coarse_cell, local_near, local_segment, local_empty,
-                     local_tests);
+        if (pick(p)) trace_near(p, scratch, local_near, local_segment, local_empty, local_tests);
       rays_near += local_near;
       rays_segment += local_segment;
       empty_count += local_empty;

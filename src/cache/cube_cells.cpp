@@ -79,6 +79,15 @@ Vec3f CubeCells::block_direction(int cell, int span, float a, float b) const {
   return normalize_or_zero(face_point(face, u, v));
 }
 
+int CubeCells::cell_of(const Vec3f& d) const {
+  Vec3f a = abs(d);
+  int axis = (a.x >= a.y && a.x >= a.z) ? 0 : (a.y >= a.z ? 1 : 2);
+  int face = 2 * axis + (d[axis] < 0.0f ? 1 : 0);
+  float inverse = 1.0f / a[axis];
+  auto index = [&](float t) { return std::clamp(int((t * inverse + 1.0f) * 0.5f * float(res_)), 0, res_ - 1); };
+  return (face * res_ + index(d[(axis + 2) % 3])) * res_ + index(d[(axis + 1) % 3]);
+}
+
 void CubeCells::hemisphere_mask(const Vec3f& n, uint64_t* mask) const {
   std::fill(mask, mask + words(), uint64_t(0));
   for (int c = 0; c < count(); ++c)

@@ -27,6 +27,8 @@ class CubeCells {
   // Unit direction through the point (i + a, j + b) / R of the cell's face
   // square, a and b in [0, 1): a jittered ray direction inside the cell.
   Vec3f direction(int cell, float a, float b) const;
+  // The cell a direction (not necessarily unit, not zero) passes through.
+  int cell_of(const Vec3f& d) const;
   // Same for a block of `span` x `span` cells whose lower corner is `cell`.
   Vec3f block_direction(int cell, int span, float a, float b) const;
 
