@@ -66,6 +66,50 @@ enum Domain : uint64_t { kNearCell = 1, kNearBlock = 2, kBufferCell = 3 };
 constexpr uint64_t kHarmonic = 0x4a7b0c1dull;  // seeds the harmonic-distance rays
 constexpr uint32_t kHarmonicRays = 16;
 
+// A record's visibility per cell, in 254ths; this marks a cell outside its hemisphere.
+constexpr uint8_t kNotInHemisphere = 255;
+
+// The two inner loops of sharing below, run for every point that tries to
+// share (the first) and every pair of it and a record near it (the second):
+// 5% of the 1.7 M-vertex bake. Branch-free so that they vectorise; where GCC
+// can, they are compiled for AVX2 as well and the CPU's best is chosen when
+// the program loads (twice the lanes; AVX2 without FMA, so the rounded
+// weights are the same bits either way).
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#define AOBOX_VECTOR_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define AOBOX_VECTOR_CLONES
+#endif
+
+// Each cell's cosine weight n . F for normal n, from the form factors by
+// component (scaled to at most 16383), rounded to an integer; 0 for the
+// cells behind n.
+AOBOX_VECTOR_CLONES
+void rounded_cell_weights(const float* fx, const float* fy, const float* fz, Vec3f n, int count, int16_t* out) {
+  for (int c = 0; c < count; ++c) {
+    float w = n.x * fx[c] + n.y * fy[c] + n.z * fz[c] + 0.5f;
+    out[c] = int16_t(int32_t(w > 0.5f ? w : 0.0f));
+  }
+}
+
+// Sums weight x visibility and weight over the cells of a record's
+// hemisphere. Summed in int32 over runs of 384 cells: at most 384 x 16383 x
+// 254 < 2^31.
+AOBOX_VECTOR_CLONES
+void weighted_visibility(const int16_t* weight, const uint8_t* visibility, int count, int64_t& num, int64_t& den) {
+  for (int begin = 0; begin < count; begin += 384) {
+    int end = std::min(count, begin + 384);
+    int32_t part_num = 0, part_den = 0;
+    for (int c = begin; c < end; ++c) {
+      int16_t w = int16_t(weight[c] & -int16_t(visibility[c] != kNotInHemisphere));
+      part_num += int32_t(w) * int32_t(int16_t(visibility[c]));
+      part_den += w;
+    }
+    num += part_num;
+    den += part_den;
+  }
+}
+
 struct CornerUse {
   uint64_t key;    // lattice key, later replaced by the buffer index
   float weight;    // tent weight of the gathering box
@@ -754,7 +798,6 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
   // interpolating it evaluates it with its own normal (below): 0..254 the
   // open fraction in 254ths, kNotInHemisphere for a cell the record did not
   // see. 1 byte a cell: 600 bytes a record at R = 10.
-  constexpr uint8_t kNotInHemisphere = 255;
   std::vector<uint32_t> record_slot(n, UINT32_MAX);  // assigned per level of records
   uint32_t record_count = 0;
   std::vector<uint8_t> record_visibility;
@@ -914,30 +957,11 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
   }
   auto cell_weights = [&](const Vec3f& nrm, std::vector<int16_t>& weight) {
     weight.resize(cell_total);
-    const float *fx = form_x.data(), *fy = form_y.data(), *fz = form_z.data();
-    int16_t* out = weight.data();
-    const float nx = nrm.x, ny = nrm.y, nz = nrm.z;
-    for (size_t c = 0; c < cell_total; ++c) {
-      float w = nx * fx[c] + ny * fy[c] + nz * fz[c] + 0.5f;
-      out[c] = int16_t(int32_t(w > 0.5f ? w : 0.0f));
-    }
+    rounded_cell_weights(form_x.data(), form_y.data(), form_z.data(), nrm, cell_count, weight.data());
   };
   auto seen_with = [&](const std::vector<int16_t>& weight, uint32_t slot, float& value) {
-    const uint8_t* v = &record_visibility[size_t(slot) * cell_total];
-    const int16_t* wt = weight.data();
-    // Summed in int32 over runs of 384 cells: at most 384 x 16383 x 254 < 2^31.
     int64_t num = 0, den = 0;
-    for (int begin = 0; begin < cell_count; begin += 384) {
-      int end = std::min(cell_count, begin + 384);
-      int32_t part_num = 0, part_den = 0;
-      for (int c = begin; c < end; ++c) {
-        int16_t w = int16_t(wt[c] & -int16_t(v[c] != kNotInHemisphere));  // branch-free, so that it vectorises
-        part_num += int32_t(w) * int32_t(int16_t(v[c]));
-        part_den += w;
-      }
-      num += part_num;
-      den += part_den;
-    }
+    weighted_visibility(weight.data(), &record_visibility[size_t(slot) * cell_total], cell_count, num, den);
     if (den <= 0) return false;
     value = float(double(num) / (254.0 * double(den)));
     return true;
