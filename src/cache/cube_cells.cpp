@@ -19,16 +19,6 @@ double triangle_solid_angle(const Vec3d& a, const Vec3d& b, const Vec3d& c) {
 
 }  // namespace
 
-Vec3f CubeCells::face_point(int face, float u, float v) const {
-  int axis = face >> 1;
-  float sign = (face & 1) ? -1.0f : 1.0f;
-  Vec3f d;
-  d[axis] = sign;
-  d[(axis + 1) % 3] = u;
-  d[(axis + 2) % 3] = v;
-  return d;
-}
-
 CubeCells::CubeCells(int resolution) : res_(resolution) {
   if (resolution < 1 || resolution > 16)
     throw Error(ErrorCode::usage, "--buffer-res must be between 1 and 16, got " + std::to_string(resolution));
@@ -65,18 +55,6 @@ CubeCells::CubeCells(int resolution) : res_(resolution) {
         solid_angle_[size_t(cell)] = float(triangle_solid_angle(corner[0], corner[1], corner[2]) +
                                            triangle_solid_angle(corner[0], corner[2], corner[3]));
       }
-}
-
-Vec3f CubeCells::direction(int cell, float a, float b) const { return block_direction(cell, 1, a, b); }
-
-Vec3f CubeCells::block_direction(int cell, int span, float a, float b) const {
-  // Face and position from tables: this runs once per ray of the cache, and
-  // three integer divisions per call showed in its profile.
-  const CellIndex& index = index_[size_t(cell)];
-  int face = index.face, i = index.i, j = index.j;
-  float u = -1.0f + 2.0f * (float(i) + a * float(span)) / float(res_);
-  float v = -1.0f + 2.0f * (float(j) + b * float(span)) / float(res_);
-  return normalize_or_zero(face_point(face, u, v));
 }
 
 int CubeCells::cell_of(const Vec3f& d) const {

@@ -26,18 +26,33 @@ class CubeCells {
 
   // Unit direction through the point (i + a, j + b) / R of the cell's face
   // square, a and b in [0, 1): a jittered ray direction inside the cell.
-  Vec3f direction(int cell, float a, float b) const;
+  Vec3f direction(int cell, float a, float b) const { return block_direction(cell, 1, a, b); }
   // The cell a direction (not necessarily unit, not zero) passes through.
   int cell_of(const Vec3f& d) const;
   // Same for a block of `span` x `span` cells whose lower corner is `cell`.
-  Vec3f block_direction(int cell, int span, float a, float b) const;
+  // Inline: this runs once per ray of the cache (3% of a bake as a call).
+  // Face and position come from tables: three integer divisions per call
+  // showed in its profile.
+  Vec3f block_direction(int cell, int span, float a, float b) const {
+    const CellIndex& index = index_[size_t(cell)];
+    float u = -1.0f + 2.0f * (float(index.i) + a * float(span)) / float(res_);
+    float v = -1.0f + 2.0f * (float(index.j) + b * float(span)) / float(res_);
+    return normalize_or_zero(face_point(index.face, u, v));
+  }
 
   // Bitmask of the cells with n . F_k > 0: the only cells a point with normal
   // n ever reads (the buffer cells it may need).
   void hemisphere_mask(const Vec3f& n, uint64_t* mask) const;
 
  private:
-  Vec3f face_point(int face, float u, float v) const;
+  Vec3f face_point(int face, float u, float v) const {
+    int axis = face >> 1;
+    Vec3f d;
+    d[axis] = (face & 1) ? -1.0f : 1.0f;
+    d[(axis + 1) % 3] = u;
+    d[(axis + 2) % 3] = v;
+    return d;
+  }
   int res_;
   std::vector<Vec3f> form_factor_, centre_;
   std::vector<float> solid_angle_;
