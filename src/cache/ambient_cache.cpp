@@ -547,8 +547,8 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
         if (!(dot(d, nrm) > kGrazingElevation)) continue;
         int cell = cells.cell_of(d);
         if (!test_bit(hemi, cell)) continue;
-        int face = cell / (R * R), j = (cell / R) % R, ii = cell % R;
-        int block = (face * blocks_per_edge + j / span) * blocks_per_edge + ii / span;
+        int face = cell / (R * R), row = (cell / R) % R, column = cell % R;
+        int block = (face * blocks_per_edge + row / span) * blocks_per_edge + column / span;
         if (has_sample[size_t(block)]) continue;
         has_sample[size_t(block)] = 1;
         coarse_cell[size_t(block)] = cell;

@@ -27,8 +27,6 @@ class CubeCells {
   // Unit direction through the point (i + a, j + b) / R of the cell's face
   // square, a and b in [0, 1): a jittered ray direction inside the cell.
   Vec3f direction(int cell, float a, float b) const { return block_direction(cell, 1, a, b); }
-  // The cell a direction (not necessarily unit, not zero) passes through.
-  int cell_of(const Vec3f& d) const;
   // Same for a block of `span` x `span` cells whose lower corner is `cell`.
   // Inline: this runs once per ray of the cache (3% of a bake as a call).
   // Face and position come from tables: three integer divisions per call
@@ -39,6 +37,8 @@ class CubeCells {
     float v = -1.0f + 2.0f * (float(index.j) + b * float(span)) / float(res_);
     return normalize_or_zero(face_point(index.face, u, v));
   }
+  // The cell a direction (not necessarily unit, not zero) passes through.
+  int cell_of(const Vec3f& d) const;
 
   // Bitmask of the cells with n . F_k > 0: the only cells a point with normal
   // n ever reads (the buffer cells it may need).
