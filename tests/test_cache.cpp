@@ -106,6 +106,14 @@ TEST(CubeCells, CellOfADirectionIsTheCellItWasDrawnIn) {
           EXPECT_EQ(cells.cell_of(d * 3.5f), c);  // any length
         }
   }
+  CubeCells cells(10);
+  // Cube edges and corners, and non-finite directions, still give a cell.
+  for (Vec3f d : {Vec3f(1, 1, 1), Vec3f(-1, 1, -1), Vec3f(1, -1, 0), Vec3f(0, 0, -1), Vec3f(NAN, 0, 1),
+                  Vec3f(INFINITY, 1, 0), Vec3f(0, 0, 0)}) {
+    int c = cells.cell_of(d);
+    EXPECT_GE(c, 0);
+    EXPECT_LT(c, cells.count());
+  }
 }
 
 TEST(BoxVisibility, HandMadeCases) {

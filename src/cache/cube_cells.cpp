@@ -62,7 +62,12 @@ int CubeCells::cell_of(const Vec3f& d) const {
   int axis = (a.x >= a.y && a.x >= a.z) ? 0 : (a.y >= a.z ? 1 : 2);
   int face = 2 * axis + (d[axis] < 0.0f ? 1 : 0);
   float inverse = 1.0f / a[axis];
-  auto index = [&](float t) { return std::clamp(int((t * inverse + 1.0f) * 0.5f * float(res_)), 0, res_ - 1); };
+  // Clamped as a float first, so that a NaN or an infinite component gives
+  // an edge cell rather than an undefined conversion.
+  auto index = [&](float t) {
+    float x = (t * inverse + 1.0f) * 0.5f * float(res_);
+    return x > 0.0f ? int(std::fmin(x, float(res_ - 1))) : 0;
+  };
   return (face * res_ + index(d[(axis + 2) % 3])) * res_ + index(d[(axis + 1) % 3]);
 }
 
