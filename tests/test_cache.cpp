@@ -107,13 +107,24 @@ TEST(CubeCells, CellOfADirectionIsTheCellItWasDrawnIn) {
         }
   }
   CubeCells cells(10);
-  // Cube edges and corners, and non-finite directions, still give a cell.
-  for (Vec3f d : {Vec3f(1, 1, 1), Vec3f(-1, 1, -1), Vec3f(1, -1, 0), Vec3f(0, 0, -1), Vec3f(NAN, 0, 1),
-                  Vec3f(INFINITY, 1, 0), Vec3f(0, 0, 0)}) {
+  // Cube corners and edges land in the edge cells of the face their first
+  // largest component picks: (1, 1, 1) on +x at i = j = 9, (-1, 1, -1) on -x
+  // at i = 9, j = 0, (1, -1, 0) on +x at i = 0, j = 5 (u = y, v = z).
+  EXPECT_EQ(cells.cell_of(Vec3f(1, 1, 1)), 99);
+  EXPECT_EQ(cells.cell_of(Vec3f(-1, 1, -1)), 109);
+  EXPECT_EQ(cells.cell_of(Vec3f(1, -1, 0)), 50);
+  // Non-finite and zero directions still give a cell.
+  for (Vec3f d : {Vec3f(NAN, 0, 1), Vec3f(INFINITY, 1, 0), Vec3f(0, 0, 0)}) {
     int c = cells.cell_of(d);
     EXPECT_GE(c, 0);
     EXPECT_LT(c, cells.count());
   }
+  // A block's jittered direction lies in the cell cell_in_block names (away
+  // from a = 0.5 or b = 0.5 exactly, where it lies on the edge both share).
+  for (int cell0 : {0, 2, 24, 186, 508})
+    for (float a : {0.1f, 0.49f, 0.51f, 0.99f})
+      for (float b : {0.05f, 0.45f, 0.55f, 0.97f})
+        EXPECT_EQ(cells.cell_of(cells.block_direction(cell0, 2, a, b)), cells.cell_in_block(cell0, 2, a, b));
 }
 
 TEST(BoxVisibility, HandMadeCases) {

@@ -127,6 +127,7 @@ struct NearScratch {
   std::vector<uint8_t> hit_block;       // per block: its coarse sample hit
   std::vector<uint8_t> has_sample;      // per block: a harmonic-distance ray fell in it
   std::vector<int> coarse_cell;         // per block: the cell its coarse sample fell in, or -1
+  std::vector<Vec3f> grazing_sample;    // per block: its coarse sample when it fell within the grazing band, else 0
 };
 
 struct Buffer {
@@ -514,6 +515,7 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
     std::vector<uint8_t>& hit_block = scratch.hit_block;
     std::vector<uint8_t>& has_sample = scratch.has_sample;
     std::vector<int>& coarse_cell = scratch.coarse_cell;
+    std::vector<Vec3f>& grazing_sample = scratch.grazing_sample;
     const Vec3f& nrm = points.normal[p];
     cells.hemisphere_mask(nrm, &hemisphere[near_word(p)]);
     const uint64_t* hemi = &hemisphere[near_word(p)];
@@ -535,12 +537,17 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
     refine.assign(size_t(6 * blocks_per_edge * blocks_per_edge), 0);
     hit_block.assign(refine.size(), 0);
     coarse_cell.assign(refine.size(), -1);
+    grazing_sample.assign(refine.size(), Vec3f());
     has_sample.assign(refine.size(), 0);
     // The harmonic-distance rays are near-field samples too: the first one in
     // a block is its coarse sample (and its cell's sample if it is refined).
     // Cosine-distributed, so it estimates the cell's cosine-weighted
-    // visibility, which is what the cell contributes. 7% fewer near rays on
-    // the 1.7 M mesh at the same RMSE (docs/cache.md).
+    // visibility, which is what the cell contributes. (Taking the first of a
+    // stratified set that falls in a block is not exactly that density within
+    // the block; the error is of second order and did not show in the RMSE.)
+    // Rays within the grazing band are left out: the cosine density puts
+    // almost none there. 7% fewer near rays on the 1.7 M mesh at the same
+    // RMSE (docs/cache.md).
     if (span > 1)
       for (uint32_t i = 0; i < kHarmonicRays; ++i) {
         const Vec3f& d = harmonic_rays[i].direction;
@@ -578,10 +585,12 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
             continue;
           }
           // The sample is uniform within the cell it falls in, so it is that
-          // cell's own sample if the block is refined; not where the fine pass
-          // would aim a grazing ray instead.
-          int in_cell = cell0 + std::min(span - 1, int(b * float(span))) * R + std::min(span - 1, int(a * float(span)));
-          if (elevation > kGrazingElevation) coarse_cell[size_t(block)] = in_cell;
+          // cell's own sample if the block is refined. Within the grazing
+          // band the fine pass aims a grazing ray in its azimuth instead, as
+          // it does with its own samples: drawing a fresh sample there would
+          // favour the part of the cell above the band.
+          coarse_cell[size_t(block)] = cells.cell_in_block(cell0, span, a, b);
+          if (elevation <= kGrazingElevation) grazing_sample[size_t(block)] = d;
           rays.push_back({origin, 0.0f, d, r_near});
           ray_cell.push_back(block);
         }
@@ -615,12 +624,14 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
             for (int di = 0; di < span; ++di) {
               int cell = (f * R + bj * span + dj) * R + bi * span + di;
               if (!test_bit(hemi, cell)) continue;
-              if (cell == coarse_cell[size_t(block)]) {  // traced in the coarse pass
+              const bool coarse_sample = cell == coarse_cell[size_t(block)];
+              if (coarse_sample && grazing_sample[size_t(block)] == Vec3f()) {  // traced in the coarse pass
                 if (hit_block[size_t(block)]) set_bit(blocked, cell);
                 continue;
               }
-              Vec3f d = cells.direction(cell, hash_float(options.seed, p, cell, kNearCell),
-                                        hash_float(options.seed, p, cell, kNearCell + 16));
+              Vec3f d = coarse_sample ? grazing_sample[size_t(block)]
+                                      : cells.direction(cell, hash_float(options.seed, p, cell, kNearCell),
+                                                        hash_float(options.seed, p, cell, kNearCell + 16));
               // A cell that straddles the horizon gets a grazing ray in the same
               // azimuth when its sample fell below: light from there is grazing.
               if (dot(d, nrm) <= kGrazingElevation) d = grazing_direction(d, nrm);

@@ -4,6 +4,7 @@
 // cell edges are great-circle arcs, so both have closed forms.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -39,6 +40,10 @@ class CubeCells {
   }
   // The cell a direction (not necessarily unit, not zero) passes through.
   int cell_of(const Vec3f& d) const;
+  // The cell of block_direction(cell, span, a, b), without the direction.
+  int cell_in_block(int cell, int span, float a, float b) const {
+    return cell + std::min(span - 1, int(b * float(span))) * res_ + std::min(span - 1, int(a * float(span)));
+  }
 
   // Bitmask of the cells with n . F_k > 0: the only cells a point with normal
   // n ever reads (the buffer cells it may need).
