@@ -1375,20 +1375,24 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
   const size_t n = points.size();
   const std::vector<uint32_t> order = spatial_order(points.position);
   std::vector<uint32_t> rank(n);
-  for (size_t i = 0; i < n; ++i) rank[order[i]] = uint32_t(i);
   SamplePoints sorted;
   sorted.position.resize(n);
   sorted.normal.resize(n);
   sorted.spacing.resize(n);
   sorted.neighbor_offsets.assign(n + 1, 0);
   sorted.neighbors.resize(points.neighbors.size());
-  for (size_t i = 0; i < n; ++i) {
-    uint32_t p = order[i];
-    sorted.position[i] = points.position[p];
-    sorted.normal[i] = points.normal[p];
-    sorted.spacing[i] = points.spacing[p];
-    sorted.neighbor_offsets[i + 1] = sorted.neighbor_offsets[i] + (points.neighbor_offsets[p + 1] - points.neighbor_offsets[p]);
-  }
+  // The copies in parallel (random reads of 1.7 M points); the offsets' prefix sum serially.
+  parallel_for(n, 4096, [&](size_t begin, size_t end) {
+    for (size_t i = begin; i < end; ++i) {
+      uint32_t p = order[i];
+      rank[p] = uint32_t(i);
+      sorted.position[i] = points.position[p];
+      sorted.normal[i] = points.normal[p];
+      sorted.spacing[i] = points.spacing[p];
+      sorted.neighbor_offsets[i + 1] = points.neighbor_offsets[p + 1] - points.neighbor_offsets[p];
+    }
+  });
+  for (size_t i = 0; i < n; ++i) sorted.neighbor_offsets[i + 1] += sorted.neighbor_offsets[i];
   parallel_for(n, 4096, [&](size_t begin, size_t end) {
     for (size_t i = begin; i < end; ++i) {
       uint32_t p = order[i], out = sorted.neighbor_offsets[i];
@@ -1398,7 +1402,9 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
   });
   std::vector<float> values = bake_cache_in_order(scene, sorted, order, options, progress, stats, inspection);
   std::vector<float> result(n);
-  for (size_t i = 0; i < n; ++i) result[order[i]] = values[i];
+  parallel_for(n, 4096, [&](size_t begin, size_t end) {
+    for (size_t i = begin; i < end; ++i) result[order[i]] = values[i];
+  });
   if (inspection && inspection->point_source.size() == n) {
     std::vector<uint8_t> source(n);
     for (size_t i = 0; i < n; ++i) source[order[i]] = inspection->point_source[i];
