@@ -125,8 +125,7 @@ struct NearScratch {
   std::vector<float> t_hit;             // the harmonic-distance rays' hits
   std::vector<uint8_t> refine;          // per block: trace its cells
   std::vector<uint8_t> hit_block;       // per block: its coarse sample hit
-  std::vector<uint8_t> has_sample;      // per block: a harmonic-distance ray fell in it
-  std::vector<int> coarse_cell;         // per block: the cell its coarse sample fell in, or -1
+  std::vector<int> coarse_cell;         // per block: the cell its coarse sample fell in, or -1 (none yet)
   std::vector<Vec3f> grazing_sample;    // per block: its coarse sample when it fell within the grazing band, else 0
 };
 
@@ -513,7 +512,6 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
     std::vector<float>& t_hit = scratch.t_hit;
     std::vector<uint8_t>& refine = scratch.refine;
     std::vector<uint8_t>& hit_block = scratch.hit_block;
-    std::vector<uint8_t>& has_sample = scratch.has_sample;
     std::vector<int>& coarse_cell = scratch.coarse_cell;
     std::vector<Vec3f>& grazing_sample = scratch.grazing_sample;
     const Vec3f& nrm = points.normal[p];
@@ -538,7 +536,6 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
     hit_block.assign(refine.size(), 0);
     coarse_cell.assign(refine.size(), -1);
     grazing_sample.assign(refine.size(), Vec3f());
-    has_sample.assign(refine.size(), 0);
     // The harmonic-distance rays are near-field samples too: the first one in
     // a block is its coarse sample (and its cell's sample if it is refined).
     // Cosine-distributed, so it estimates the cell's cosine-weighted
@@ -556,8 +553,7 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
         if (!test_bit(hemi, cell)) continue;
         int face = cell / (R * R), row = (cell / R) % R, column = cell % R;
         int block = (face * blocks_per_edge + row / span) * blocks_per_edge + column / span;
-        if (has_sample[size_t(block)]) continue;
-        has_sample[size_t(block)] = 1;
+        if (coarse_cell[size_t(block)] >= 0) continue;  // an earlier ray fell in this block
         coarse_cell[size_t(block)] = cell;
         hit_block[size_t(block)] = t_hit[i] < r_near;
       }
@@ -572,7 +568,7 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
             for (int di = 0; di < span; ++di) any |= test_bit(hemi, cell0 + dj * R + di);
           if (!any) continue;
           int block = (f * blocks_per_edge + bj) * blocks_per_edge + bi;
-          if (has_sample[size_t(block)]) continue;  // a harmonic-distance ray fell in it
+          if (coarse_cell[size_t(block)] >= 0) continue;  // a harmonic-distance ray fell in it
           if (span == 1) {
             refine[size_t(block)] = 1;  // no coarse level: trace every cell
             continue;
