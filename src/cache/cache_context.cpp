@@ -1,0 +1,89 @@
+#include "cache/cache_context.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/sampling.h"
+
+namespace aobox {
+
+namespace {
+
+OctreeOptions octree_options_of(const CacheOptions& options) {
+  OctreeOptions o;
+  o.box_size = options.box_size;
+  o.refine_tolerance = options.refine_tolerance;
+  o.refine_facing = options.refine_facing;
+  return o;
+}
+
+float root_size_of(const AmbientOctree& octree) {
+  return octree.leaves().empty() ? 1.0f : octree.leaf_size({0, 0, 0, 0});
+}
+
+uint32_t shallowest_leaf_of(const AmbientOctree& octree) {
+  uint32_t shallowest = AmbientOctree::kMaxDepth;
+  for (const auto& leaf : octree.leaves()) shallowest = std::min(shallowest, leaf.depth);
+  return shallowest;
+}
+
+constexpr float kSqrt3 = 1.7320508f;
+
+}  // namespace
+
+ResolvedCacheOptions resolve_cache_options(const CacheOptions& options) {
+  ResolvedCacheOptions r;
+  r.seed = options.seed;
+  r.rho = std::fmax(options.near_factor, 0.0f);
+  r.max_distance = options.max_distance > 0 ? options.max_distance : INFINITY;
+  r.bounded = std::isfinite(r.max_distance);
+  r.sin_horizon = std::sin(std::clamp(options.horizon_degrees, 0.0f, 45.0f) * kPi / 180.0f);
+  r.cell_rays = std::clamp(options.buffer_cell_rays, 1, 64);
+  r.fallback_rays = options.fallback_rays;
+  r.share_rings = options.near_share_rings;
+  r.record_rings = options.near_share_rings > 0 ? std::max(1, options.near_record_rings) : 0;
+  r.record_levels = options.near_share_rings > 0 ? std::max(1, options.near_record_levels) : 1;
+  r.share_min_records = std::max(1, options.near_share_min_records);
+  r.share_spread = options.near_share_spread;
+  r.share_cos = std::cos(std::clamp(options.near_share_degrees, 0.0f, 90.0f) * kPi / 180.0f);
+  r.share_turn = std::clamp(options.near_share_turn_degrees, 0.0f, 180.0f) * kPi / 180.0f;
+  r.share_reach = std::fmax(options.near_share_reach, 0.0f);
+  r.smooth_rings = options.share_smooth_rings;
+  return r;
+}
+
+CacheContext::CacheContext(const TracedScene& scene_, const SamplePoints& points_,
+                           const std::vector<uint32_t>& caller_index_, const CacheOptions& options_)
+    : scene(scene_),
+      frame(scene_.frame()),
+      points(points_),
+      caller_index(caller_index_),
+      n(points_.size()),
+      options(resolve_cache_options(options_)),
+      cells(options_.buffer_resolution),
+      R(cells.resolution()),
+      W(cells.words()),
+      cell_count(cells.count()),
+      span((R % 2 == 0 && R >= 4) ? 2 : 1),
+      bvh(scene_.local_positions(), scene_.triangles()),
+      octree(points_, bvh, octree_options_of(options_)),
+      root_size(root_size_of(octree)),
+      shallowest_leaf(shallowest_leaf_of(octree)),
+      t_far(options.bounded ? options.max_distance + 2.0f * kSqrt3 * root_size / float(1u << shallowest_leaf)
+                            : INFINITY) {
+  float largest = 0;
+  for (int c = 0; c < cell_count; ++c) largest = std::max(largest, length(cells.form_factor(c)));
+  const float scale = 16383.0f / largest;
+  form_x.resize(size_t(cell_count));
+  form_y.resize(size_t(cell_count));
+  form_z.resize(size_t(cell_count));
+  for (int c = 0; c < cell_count; ++c) {
+    form_x[size_t(c)] = cells.form_factor(c).x * scale;
+    form_y[size_t(c)] = cells.form_factor(c).y * scale;
+    form_z[size_t(c)] = cells.form_factor(c).z * scale;
+  }
+  open_fraction.resize(size_t(options.cell_rays) + 1);
+  for (int k = 0; k <= options.cell_rays; ++k) open_fraction[size_t(k)] = float(k) / float(options.cell_rays);
+}
+
+}  // namespace aobox

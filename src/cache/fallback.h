@@ -1,0 +1,23 @@
+// The fallback (METHOD.md step 7): the points no usable corner serves, and
+// those without a normal, traced by the Monte Carlo baker itself, seeded by
+// the caller's index of the point, so that a fallback point reads exactly
+// what `--method mc` gives it.
+//
+// Reads: the context, PointResults' needs_fallback.
+// Writes: PointResults' values of those points. Returns the rays traced.
+#pragma once
+
+#include "cache/cache_context.h"
+#include "cache/cache_stages.h"
+
+namespace aobox {
+
+struct FallbackCounts {
+  uint64_t points_fallback = 0;        // no usable corner
+  uint64_t points_without_normal = 0;  // baked over the sphere
+  uint64_t rays = 0;
+};
+
+FallbackCounts bake_fallback_points(const CacheContext& ctx, PointResults& results);
+
+}  // namespace aobox
