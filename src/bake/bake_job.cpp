@@ -69,6 +69,7 @@ std::vector<float> bake_points(const BakeJob& job, const TracedScene& scene, con
     std::vector<float> a = bake_cache(scene, points, cache, job.progress, &stats, inspection);
     summary.rays_traced = stats.rays_total();
     summary.method_stats = stats.as_map();
+    summary.cache_stats = stats;
     return a;
   }
   MonteCarloStats stats;

@@ -57,7 +57,8 @@ struct BakeSummary {
   uint64_t rays_traced = 0;
   double max_distance = INFINITY;   // world units
   int threads = 0;
-  std::map<std::string, double> method_stats;  // method-specific counters
+  std::map<std::string, double> method_stats;  // method-specific counters, as the JSON report names them
+  CacheStats cache_stats;                      // --method cache: the same counters, by field
   SubdivisionStats subdivision;                // per level; empty levels when off
   double mean_accessibility = 0;
   LightmapStats lightmap;                      // lightmap bakes only

@@ -41,6 +41,12 @@ CacheOptions cache_preset(const std::string& quality) {
   return o;
 }
 
+std::vector<std::pair<const char*, double>> CacheStats::phase_seconds() const {
+  return {{"octree", seconds_octree},       {"records", seconds_records}, {"gather", seconds_gather},
+          {"near", seconds_near},           {"buffers", seconds_buffers}, {"evaluate", seconds_evaluate},
+          {"sharing", seconds_sharing},     {"smoothing", seconds_smoothing}, {"fallback", seconds_fallback}};
+}
+
 std::map<std::string, double> CacheStats::as_map() const {
   std::map<std::string, double> m = {
       {"boxes", double(boxes)},
@@ -62,13 +68,8 @@ std::map<std::string, double> CacheStats::as_map() const {
       {"points_computed_alone", double(points_computed_alone)},
       {"points_fallback", double(points_fallback)},
       {"points_without_normal", double(points_without_normal)},
-      {"seconds_octree", seconds_octree},
-      {"seconds_gather", seconds_gather},
-      {"seconds_near", seconds_near},
-      {"seconds_buffers", seconds_buffers},
-      {"seconds_evaluate", seconds_evaluate},
-      {"seconds_fallback", seconds_fallback},
   };
+  for (const auto& [phase, seconds] : phase_seconds()) m[std::string("seconds_") + phase] = seconds;
   for (size_t d = 0; d < boxes_per_depth.size(); ++d)
     if (boxes_per_depth[d]) m["boxes_depth_" + std::to_string(d)] = double(boxes_per_depth[d]);
   return m;
@@ -155,18 +156,23 @@ void compute_records_and_share(const CacheContext& ctx, CacheState& s, MeshRings
     compute_points(ctx, level_records, s, stats, progress);
     Stopwatch clock;
     finish_records(ctx, level_records, s.near, s.records);  // the second gather reads them even without sharing
+    stats.seconds_records += clock.seconds();
+    clock.restart();
     PointSelection trying(ctx.n, 0);
     if (ctx.options.share_rings > 0) {
       trying = points_trying(ctx, s);
       NearbyRecords nearby = find_nearby_records(ctx, trying, s.records, s.results.needs_fallback, rings);
       share_with_records(ctx, trying, nearby, s.records, s.sharing, s.counters);
     }
-    stats.seconds_evaluate += clock.seconds();
+    stats.seconds_sharing += clock.seconds();
     if (ctx.options.share_rings <= 0 || level + 1 == ctx.options.record_levels) break;
+    clock.restart();
     uint64_t chosen = choose_next_records(ctx, trying, s.sharing.shared, level_records);
-    if (chosen == 0) break;
-    for (size_t p = 0; p < ctx.n; ++p) s.records.is_record[p] |= level_records[p];
+    if (chosen > 0)
+      for (size_t p = 0; p < ctx.n; ++p) s.records.is_record[p] |= level_records[p];
     stats.points_records_later += chosen;
+    stats.seconds_records += clock.seconds();
+    if (chosen == 0) break;
   }
 }
 
@@ -215,7 +221,7 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
   CacheState s;
   init_state(ctx, s);
   s.records.is_record = choose_first_records(ctx);
-  stats.seconds_gather = clock.seconds();
+  stats.seconds_records = clock.seconds();
   MeshRings rings(points);
   compute_records_and_share(ctx, s, rings, stats, progress);
   for (uint8_t shared : s.sharing.shared) stats.points_near_shared += shared;
@@ -227,12 +233,12 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
     stats.points_computed_alone += alone[p];
   }
   compute_points(ctx, alone, s, stats, progress);
-  clock.restart();
   for (size_t p = 0; p < ctx.n; ++p)
     if (s.sharing.shared[p]) s.results.value[p] = s.sharing.value[p];
+  clock.restart();
   if (ctx.options.smooth_rings > 0) smooth_results(ctx, s.records, s.near, s.sharing, rings, s.results);
+  stats.seconds_smoothing = clock.seconds();
   add_counters(ctx, s, stats);
-  stats.seconds_evaluate += clock.seconds();
 
   clock.restart();
   FallbackCounts fallback = bake_fallback_points(ctx, s.results);

@@ -15,6 +15,7 @@
 
 #include <cstdint>
 #include <map>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -79,10 +80,17 @@ struct CacheStats {
   uint64_t box_tests = 0;                 // box visibility tests run (refinement + near field)
   uint64_t buffers_inside = 0;            // buffers rejected as inside a closed solid
   uint32_t max_depth = 0;
-  double seconds_octree = 0, seconds_gather = 0, seconds_near = 0, seconds_buffers = 0, seconds_evaluate = 0,
-         seconds_fallback = 0;
+  // Wall time per phase: octree (with the BVH), records (choosing them and
+  // what their readers need of them), gather (corners and new buffers), near
+  // (near fields and corner tests), buffers, evaluate (the computed points),
+  // sharing (the other points reading the records, probes included),
+  // smoothing (the second gather) and fallback.
+  double seconds_octree = 0, seconds_records = 0, seconds_gather = 0, seconds_near = 0, seconds_buffers = 0,
+         seconds_evaluate = 0, seconds_sharing = 0, seconds_smoothing = 0, seconds_fallback = 0;
 
   uint64_t rays_total() const { return rays_buffer + rays_near + rays_segment + rays_fallback; }
+  // The phases' names and seconds, in run order (what -v and sweep print).
+  std::vector<std::pair<const char*, double>> phase_seconds() const;
   std::map<std::string, double> as_map() const;
 };
 

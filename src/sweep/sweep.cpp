@@ -496,10 +496,10 @@ SweepResult run_sweep(const SweepOptions& options) {
         100.0 * double(stats.cells_traced) / std::max<double>(1.0, double(stats.cells_possible)),
         100.0 * double(stats.points_near_empty) / n, 100.0 * double(stats.points_near_shared) / n,
         stats.points_fallback));
-    log(fmt::format(
-        "  seconds: octree {:.3f}, gather {:.3f}, near {:.3f}, buffers {:.3f}, evaluate {:.3f}, fallback {:.3f}",
-        stats.seconds_octree, stats.seconds_gather, stats.seconds_near, stats.seconds_buffers, stats.seconds_evaluate,
-        stats.seconds_fallback));
+    std::string phases;
+    for (const auto& [phase, seconds] : stats.phase_seconds())
+      phases += fmt::format("{}{} {:.3f}", phases.empty() ? "" : ", ", phase, seconds);
+    log("  seconds: " + phases);
     r.runs.push_back(std::move(run));
   }
   return r;

@@ -13,40 +13,34 @@
 namespace aobox::cli {
 
 namespace {
-double stat(const std::map<std::string, double>& m, const std::string& key) {
-  auto it = m.find(key);
-  return it == m.end() ? 0.0 : it->second;
-}
-
 // What the cache computed and what it left out because the scene did not need it.
-void print_cache_stats(const std::map<std::string, double>& m) {
-  double points = std::max(1.0, stat(m, "points"));
+void print_cache_stats(const CacheStats& s) {
+  const double points = std::max<double>(1.0, double(s.points));
+  auto per_point = [points](uint64_t count) { return double(count) / points; };
+  auto percent = [points](uint64_t count) { return 100.0 * double(count) / points; };
   std::string depths;
-  for (const auto& [key, value] : m)
-    if (key.rfind("boxes_depth_", 0) == 0) depths += (depths.empty() ? "" : ", ") + key.substr(12) + ":" + fmt::format("{:g}", value);
-  fmt::print(stderr, "aobox cache: {:g} boxes (per depth {}), {:g} buffers ({:g} inside solids)\n", stat(m, "boxes"),
-             depths, stat(m, "buffers"), stat(m, "buffers_inside_solid"));
-  fmt::print(stderr, "aobox cache: cells traced {:g} of {:g} possible ({:.1f}%)\n", stat(m, "cells_traced"),
-             stat(m, "cells_possible"), 100.0 * stat(m, "cells_traced") / std::max(1.0, stat(m, "cells_possible")));
+  for (size_t d = 0; d < s.boxes_per_depth.size(); ++d)
+    if (s.boxes_per_depth[d]) depths += fmt::format("{}{}:{}", depths.empty() ? "" : ", ", d, s.boxes_per_depth[d]);
+  fmt::print(stderr, "aobox cache: {} boxes (per depth {}), {} buffers ({} inside solids)\n", s.boxes, depths,
+             s.buffers, s.buffers_inside);
+  fmt::print(stderr, "aobox cache: cells traced {} of {} possible ({:.1f}%)\n", s.cells_traced, s.cells_possible,
+             100.0 * double(s.cells_traced) / std::max<double>(1.0, double(s.cells_possible)));
   fmt::print(stderr,
              "aobox cache: rays per point: buffer cells {:.1f}, near field {:.1f}, corner tests {:.1f}, fallback "
-             "{:.1f}; box tests {:g}\n",
-             stat(m, "rays_buffer") / points, stat(m, "rays_near") / points, stat(m, "rays_segment") / points,
-             stat(m, "rays_fallback") / points, stat(m, "box_tests"));
+             "{:.1f}; box tests {}\n",
+             per_point(s.rays_buffer), per_point(s.rays_near), per_point(s.rays_segment), per_point(s.rays_fallback),
+             s.box_tests);
   fmt::print(stderr,
-             "aobox cache: points with empty near field {:.1f}%, interpolated from records {:.1f}%, fallback points {:g}, "
-             "without normal {:g}\n",
-             100.0 * stat(m, "points_near_empty") / points, 100.0 * stat(m, "points_near_shared") / points,
-             stat(m, "points_fallback"), stat(m, "points_without_normal"));
+             "aobox cache: points with empty near field {:.1f}%, interpolated from records {:.1f}%, fallback points {}, "
+             "without normal {}\n",
+             percent(s.points_near_empty), percent(s.points_near_shared), s.points_fallback, s.points_without_normal);
   fmt::print(stderr, "aobox cache: records {:.1f}% (first level {:.1f}%, later levels {:.1f}%), computed alone {:.1f}%\n",
-             100.0 * stat(m, "points_records") / points,
-             100.0 * (stat(m, "points_records") - stat(m, "points_records_later")) / points,
-             100.0 * stat(m, "points_records_later") / points, 100.0 * stat(m, "points_computed_alone") / points);
-  fmt::print(stderr,
-             "aobox cache: seconds: octree {:.3f}, gather {:.3f}, near field {:.3f}, buffers {:.3f}, evaluate {:.3f}, "
-             "fallback {:.3f}\n",
-             stat(m, "seconds_octree"), stat(m, "seconds_gather"), stat(m, "seconds_near"), stat(m, "seconds_buffers"),
-             stat(m, "seconds_evaluate"), stat(m, "seconds_fallback"));
+             percent(s.points_records), percent(s.points_records - s.points_records_later),
+             percent(s.points_records_later), percent(s.points_computed_alone));
+  std::string phases;
+  for (const auto& [phase, seconds] : s.phase_seconds())
+    phases += fmt::format("{}{} {:.3f}", phases.empty() ? "" : ", ", phase, seconds);
+  fmt::print(stderr, "aobox cache: seconds: {}\n", phases);
 }
 }  // namespace
 
@@ -180,7 +174,7 @@ void add_bake_command(CLI::App& app, const CommonFlags& common, Runners& runners
                  s.check.vertices, s.check.faces, s.rays_traced, s.seconds.load, s.seconds.build, s.seconds.bake,
                  s.seconds.write, s.mean_accessibility);
     if (common.verbose && job.subdivision.levels > 0) print_subdivision_stats(job.input, s.subdivision);
-    if (common.verbose && job.method == BakeMethod::cache) print_cache_stats(s.method_stats);
+    if (common.verbose && job.method == BakeMethod::cache) print_cache_stats(s.cache_stats);
     return 0;
   });
 }
