@@ -5,6 +5,7 @@
 
 #include "cache/buffers.h"
 #include "cache/cache_context.h"
+#include "cache/cache_option_table.h"
 #include "cache/cache_stages.h"
 #include "cache/corner_visibility.h"
 #include "cache/evaluate.h"
@@ -23,20 +24,13 @@
 namespace aobox {
 
 CacheOptions cache_preset(const std::string& quality) {
-  CacheOptions o;
-  // Measured on the 1.7 M-vertex armadillo (docs/cache.md, docs/accuracy.md):
-  // fast RMSE 0.0097 in 0.6 of the default's time, default 0.0052, accurate
-  // 0.0044 in 1.5 times it. All three keep rho = 12, which made the error fall the most
-  // (at rho = 2, with R = 8, the default was at 0.0075 in about the same time).
-  if (quality == "fast") {
-    o.buffer_resolution = 6;
-  } else if (quality == "default" || quality.empty()) {
-  } else if (quality == "accurate") {
-    o.box_size = 12;
-    o.buffer_resolution = 12;
-    o.buffer_cell_rays = 3;
-  } else {
+  const bool fast = quality == "fast", accurate = quality == "accurate";
+  if (!fast && !accurate && quality != "default" && !quality.empty())
     throw Error(ErrorCode::usage, "--quality must be fast, default or accurate, got '" + quality + "'");
+  CacheOptions o;
+  for (const CacheOptionSpec& spec : cache_option_table()) {
+    double value = fast ? spec.fast : accurate ? spec.accurate : NAN;
+    if (!std::isnan(value)) spec.set(o, value);
   }
   return o;
 }

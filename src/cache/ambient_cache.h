@@ -25,8 +25,10 @@
 
 namespace aobox {
 
+// Defaults are the "default" preset. Names, ranges (the cache clamps to
+// them), the other presets and help texts: cache_option_table.h.
 struct CacheOptions {
-  float box_size = 16.0f;       // k: largest box edge in local point spacings, clamped to [4, 32]
+  float box_size = 16.0f;       // k: largest box edge in local point spacings
   int buffer_resolution = 10;   // R: cells per cube face edge (6 R^2 cells a buffer)
   // Rays per traced buffer cell, stratified in the cell: a buffer's value is
   // read by every point near its corner, so its sampling noise does not

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "cache/cache_option_table.h"
 #include "core/sampling.h"
 
 namespace aobox {
@@ -33,22 +34,24 @@ constexpr float kSqrt3 = 1.7320508f;
 
 ResolvedCacheOptions resolve_cache_options(const CacheOptions& options) {
   ResolvedCacheOptions r;
-  r.seed = options.seed;
-  r.rho = std::fmax(options.near_factor, 0.0f);
-  r.max_distance = options.max_distance > 0 ? options.max_distance : INFINITY;
+  const CacheOptions& o = r.clamped = clamp_cache_options(options);
+  const bool sharing = o.near_share_rings > 0;
+  r.seed = o.seed;
+  r.rho = o.near_factor;
+  r.max_distance = o.max_distance > 0 ? o.max_distance : INFINITY;
   r.bounded = std::isfinite(r.max_distance);
-  r.sin_horizon = std::sin(std::clamp(options.horizon_degrees, 0.0f, 45.0f) * kPi / 180.0f);
-  r.cell_rays = std::clamp(options.buffer_cell_rays, 1, 64);
-  r.fallback_rays = options.fallback_rays;
-  r.share_rings = options.near_share_rings;
-  r.record_rings = options.near_share_rings > 0 ? std::max(1, options.near_record_rings) : 0;
-  r.record_levels = options.near_share_rings > 0 ? std::max(1, options.near_record_levels) : 1;
-  r.share_min_records = std::max(1, options.near_share_min_records);
-  r.share_spread = options.near_share_spread;
-  r.share_cos = std::cos(std::clamp(options.near_share_degrees, 0.0f, 90.0f) * kPi / 180.0f);
-  r.share_turn = std::clamp(options.near_share_turn_degrees, 0.0f, 180.0f) * kPi / 180.0f;
-  r.share_reach = std::fmax(options.near_share_reach, 0.0f);
-  r.smooth_rings = options.share_smooth_rings;
+  r.sin_horizon = std::sin(o.horizon_degrees * kPi / 180.0f);
+  r.cell_rays = o.buffer_cell_rays;
+  r.fallback_rays = o.fallback_rays;
+  r.share_rings = o.near_share_rings;
+  r.record_rings = sharing ? o.near_record_rings : 0;
+  r.record_levels = sharing ? o.near_record_levels : 1;
+  r.share_min_records = o.near_share_min_records;
+  r.share_spread = o.near_share_spread;
+  r.share_cos = std::cos(o.near_share_degrees * kPi / 180.0f);
+  r.share_turn = o.near_share_turn_degrees * kPi / 180.0f;
+  r.share_reach = o.near_share_reach;
+  r.smooth_rings = o.share_smooth_rings;
   return r;
 }
 
@@ -60,13 +63,13 @@ CacheContext::CacheContext(const TracedScene& scene_, const SamplePoints& points
       caller_index(caller_index_),
       n(points_.size()),
       options(resolve_cache_options(options_)),
-      cells(options_.buffer_resolution),
+      cells(options.clamped.buffer_resolution),
       R(cells.resolution()),
       W(cells.words()),
       cell_count(cells.count()),
       span((R % 2 == 0 && R >= 4) ? 2 : 1),
       bvh(scene_.local_positions(), scene_.triangles()),
-      octree(points_, bvh, octree_options_of(options_)),
+      octree(points_, bvh, octree_options_of(options.clamped)),
       root_size(root_size_of(octree)),
       shallowest_leaf(shallowest_leaf_of(octree)),
       t_far(options.bounded ? options.max_distance + 2.0f * kSqrt3 * root_size / float(1u << shallowest_leaf)

@@ -20,12 +20,13 @@ namespace aobox {
 // The cache's options with every clamp applied and every derived value
 // computed, in the units the stages use.
 struct ResolvedCacheOptions {
+  CacheOptions clamped;          // every option within its range (cache_option_table.h)
   uint64_t seed = 0;
   float rho = 12.0f;             // buffer rays start rho box sizes from their corner (>= 0)
   float max_distance = INFINITY; // D in scene units; INFINITY = unbounded
   bool bounded = false;          // D is finite
   float sin_horizon = 0.0f;      // near-field geometry below this elevation (a sine) is ignored
-  int cell_rays = 2;             // rays per traced buffer cell, 1..64
+  int cell_rays = 2;             // rays per traced buffer cell
   uint32_t fallback_rays = 256;  // Monte Carlo rays of a point no corner serves
   int record_rings = 2;          // first-level records: priority maxima within this many rings (0: no sharing)
   int record_levels = 1;         // levels of records (1 without sharing)
@@ -38,6 +39,7 @@ struct ResolvedCacheOptions {
   int smooth_rings = 2;          // the second gather's rings (0: off)
 };
 
+// Clamps every option to the table's range and derives what the stages use.
 ResolvedCacheOptions resolve_cache_options(const CacheOptions& options);
 
 class CacheContext {

@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <limits>
 
+#include "cache/cache_option_table.h"
 #include "core/error.h"
 #include "core/parallel.h"
 #include "core/sampling.h"
@@ -194,50 +195,16 @@ SweepCacheConfig parse_sweep_cache_config(const std::string& spec) {
       throw bad(fmt::format("{} must be a number in {:g} .. {:g}, got '{}'", name, lo, hi, value));
     return v;
   };
-  // Ranges: as `bake --box-size` and `--buffer-res`; the others are loose
-  // sanity bounds (a factor, a tolerance, an angle, a count).
+  // Names and ranges: the cache's option table (cache/cache_option_table.h).
   for (const auto& [name, value] : pairs) {
-    CacheOptions& o = c.options;
     if (name == "quality") continue;
-    if (name == "k" || name == "box_size")
-      o.box_size = float(number(name, value, 4, 32));
-    else if (name == "R" || name == "buffer_res")
-      o.buffer_resolution = int(number(name, value, 2, 16));
-    else if (name == "cell_rays" || name == "buffer_cell_rays")
-      o.buffer_cell_rays = int(number(name, value, 1, 16));
-    else if (name == "smooth" || name == "share_smooth_rings")
-      o.share_smooth_rings = int(number(name, value, 0, 16));
-    else if (name == "rho" || name == "near_factor")
-      o.near_factor = float(number(name, value, 0, 64));
-    else if (name == "tol" || name == "refine_tolerance")
-      o.refine_tolerance = float(number(name, value, 0, 1));
-    else if (name == "facing" || name == "refine_facing")
-      o.refine_facing = float(number(name, value, -1, 1));
-    else if (name == "horizon" || name == "horizon_degrees")
-      o.horizon_degrees = float(number(name, value, 0, 90));
-    else if (name == "fallback" || name == "fallback_rays")
-      o.fallback_rays = uint32_t(number(name, value, 1, kMaxRaysPerPoint));
-    else if (name == "rings" || name == "near_share_rings")
-      o.near_share_rings = int(number(name, value, 0, 16));
-    else if (name == "spread" || name == "near_share_spread")
-      o.near_share_spread = float(number(name, value, 0, 1));
-    else if (name == "record_rings" || name == "near_record_rings")
-      o.near_record_rings = int(number(name, value, 0, 16));
-    else if (name == "record_levels" || name == "near_record_levels")
-      o.near_record_levels = int(number(name, value, 1, 8));
-    else if (name == "min_records" || name == "near_share_min_records")
-      o.near_share_min_records = int(number(name, value, 1, 1000));
-    else if (name == "share_degrees" || name == "near_share_degrees")
-      o.near_share_degrees = float(number(name, value, 0, 180));
-    else if (name == "share_turn" || name == "near_share_turn_degrees")
-      o.near_share_turn_degrees = float(number(name, value, 0, 180));
-    else if (name == "share_reach" || name == "near_share_reach")
-      o.near_share_reach = float(number(name, value, 0, 1e6));
-    else
-      throw bad("unknown name '" + name +
-                "' (quality, k, R, cell_rays, rho, tol, facing, horizon, fallback, rings, spread, record_rings, "
-                "record_levels, min_records, share_degrees, share_turn, share_reach, smooth)");
+    const CacheOptionSpec* spec = find_cache_option(name);
+    if (!spec) throw bad("unknown name '" + name + "' (quality, " + cache_option_aliases() + ")");
+    double v = number(name, value, spec->min, spec->max);
+    if (spec->integer && v != std::round(v)) throw bad(fmt::format("{} must be a whole number, got '{}'", name, value));
+    spec->set(c.options, v);
   }
+
   return c;
 }
 

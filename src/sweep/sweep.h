@@ -57,16 +57,12 @@ std::vector<SweepCacheConfig> default_sweep_cache_configs(bool variations = true
 
 // A cache configuration from text: comma-separated name=value pairs over a
 // base preset, e.g. "quality=fast,k=12,R=10,rho=3". Names: quality (fast,
-// default, accurate; applied first), k or box_size (4..32), R or buffer_res
-// (2..16), rho or near_factor, tol or refine_tolerance, facing or
-// refine_facing, horizon or horizon_degrees, fallback or fallback_rays, rings
-// or near_share_rings, spread or near_share_spread, record_rings or
-// near_record_rings, record_levels or near_record_levels, min_records or
-// near_share_min_records, share_degrees or near_share_degrees, share_turn or
-// near_share_turn_degrees, share_reach or near_share_reach, cell_rays or
-// buffer_cell_rays, smooth or share_smooth_rings (CacheOptions). The label is
-// the text, the family "custom". Throws aobox::Error (usage) on an unknown
-// name or a value out of range.
+// default, accurate; applied first), then any CacheOptions field by its name,
+// its short alias or its bake flag in snake case, within its range: the
+// table in cache/cache_option_table.h (k or box_size 4..32, R or
+// buffer_resolution or buffer_res 2..16, cell_rays 1..16, rho, tol, ...).
+// The label is the text, the family "custom". Throws aobox::Error (usage) on
+// an unknown name, a value out of range or a fraction for a whole number.
 SweepCacheConfig parse_sweep_cache_config(const std::string& spec);
 
 // Ray counts of the Monte Carlo curve: doubling from 8 (visibly noisy) to

@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "bake/bake_job.h"
+#include "cache/cache_option_table.h"
 #include "commands.h"
 #include "output/atomic_file.h"
 
@@ -64,6 +65,24 @@ void add_texel_options(CLI::App& cmd, LightmapOptions& options, TexelCliArgs& ar
                "Lightmap: make a new UV layout (`bake` writes it beside the lightmap as OUT_unwrapped.obj)");
 }
 
+// The cache options that have a bake flag (--box-size, --buffer-res,
+// --cell-rays), with the table's ranges and help.
+static void add_cache_option_flags(CLI::App& cmd, std::vector<std::pair<const CacheOptionSpec*, double>>& overrides) {
+  for (const CacheOptionSpec& spec : cache_option_table()) {
+    if (!spec.flag) continue;
+    std::string help = fmt::format("Cache: {} ({:g}..{:g}; overrides the preset)", spec.help, spec.min, spec.max);
+    const CacheOptionSpec* entry = &spec;
+    if (spec.integer)
+      cmd.add_option_function<int>(spec.flag, [&overrides, entry](const int& v) { overrides.push_back({entry, v}); },
+                                   help)
+          ->check(CLI::Range(int(spec.min), int(spec.max)));
+    else
+      cmd.add_option_function<double>(
+             spec.flag, [&overrides, entry](const double& v) { overrides.push_back({entry, v}); }, help)
+          ->check(CLI::Range(spec.min, spec.max));
+  }
+}
+
 bool want_progress(const CommonFlags& common) { return !common.quiet && ::isatty(STDERR_FILENO); }
 
 void add_bake_command(CLI::App& app, const CommonFlags& common, Runners& runners) {
@@ -74,9 +93,7 @@ void add_bake_command(CLI::App& app, const CommonFlags& common, Runners& runners
     int subdivide = 0;
     SubdivisionCliArgs subdivision;
     std::string quality = "default";
-    float box_size = 0;     // 0 = the preset's
-    int buffer_res = 0;     // 0 = the preset's
-    int cell_rays = 0;      // 0 = the preset's
+    std::vector<std::pair<const CacheOptionSpec*, double>> cache_overrides;  // over the preset, in order given
     std::string padding = "16";
     TexelCliArgs texel;
     bool srgb = false;
@@ -112,15 +129,7 @@ void add_bake_command(CLI::App& app, const CommonFlags& common, Runners& runners
   cmd->add_option("--quality", args->quality, "Cache preset: fast, default or accurate (docs/cache.md)")
       ->check(CLI::IsMember({"fast", "default", "accurate"}))
       ->capture_default_str();
-  cmd->add_option("--box-size", args->box_size,
-                  "Cache: largest ambient box edge in local point spacings (4..32; overrides the preset)")
-      ->check(CLI::Range(4.0f, 32.0f));
-  cmd->add_option("--buffer-res", args->buffer_res,
-                  "Cache: occlusion buffer cells per cube face edge (2..16; overrides the preset)")
-      ->check(CLI::Range(2, 16));
-  cmd->add_option("--cell-rays", args->cell_rays,
-                  "Cache: rays per traced occlusion-buffer cell (1..16; overrides the preset)")
-      ->check(CLI::Range(1, 16));
+  add_cache_option_flags(*cmd, args->cache_overrides);
   // Lightmap mode (docs/lightmaps.md).
   add_texel_options(*cmd, args->job.lightmap, args->texel);
   cmd->add_option("--padding", args->padding, "Lightmap: texels of dilation around charts, or 'inf' to fill all")
@@ -140,9 +149,7 @@ void add_bake_command(CLI::App& app, const CommonFlags& common, Runners& runners
     job.distance = parse_distance(args->distance);
     job.subdivision = args->subdivision.resolve(args->subdivide);
     job.cache = cache_preset(args->quality);
-    if (args->box_size > 0) job.cache.box_size = args->box_size;
-    if (args->buffer_res > 0) job.cache.buffer_resolution = args->buffer_res;
-    if (args->cell_rays > 0) job.cache.buffer_cell_rays = args->cell_rays;
+    for (const auto& [spec, value] : args->cache_overrides) spec->set(job.cache, value);
     job.lightmap.padding = parse_padding(args->padding);
     args->texel.resolve(job.lightmap);
     job.lightmap.srgb = args->srgb;

@@ -11,6 +11,7 @@
 #include <memory>
 
 #include "bake/bake_job.h"
+#include "cache/cache_option_table.h"
 #include "commands.h"
 #include "core/error.h"
 #include "mesh/mesh_io.h"
@@ -96,8 +97,7 @@ void add_sweep_command(CLI::App& app, const CommonFlags& common, Runners& runner
                 "Fewer runs: Monte Carlo at 8,32,128 (unless --mc-rays) and the three cache presets only");
   cmd->add_option("--cache", args->cache_specs,
                   "A cache configuration instead of the presets and variations, e.g. quality=fast,k=12,R=10,rho=3 "
-                  "(names: quality k R cell_rays rho tol facing horizon fallback rings spread record_rings "
-                  "record_levels min_records share_degrees share_turn share_reach smooth); repeat for more")
+                  "(names: quality, " + cache_option_aliases() + "); repeat for more")
       ->expected(1)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   cmd->add_option("--seed", o.seed, "Seed of every Monte Carlo and cache run")->capture_default_str();
