@@ -1,0 +1,226 @@
+// The cache's stages one at a time (src/cache/cache_stages.h): records,
+// the nearby-record search, the corner gather, the near field, and the
+// option table every stage reads its options through.
+#include <gtest/gtest.h>
+
+#include <map>
+#include <memory>
+#include <set>
+
+#include "cache/buffers.h"
+#include "cache/cache_context.h"
+#include "cache/cache_option_table.h"
+#include "cache/cache_options_json.h"
+#include "cache/gather.h"
+#include "cache/mesh_rings.h"
+#include "cache/near_field.h"
+#include "cache/records.h"
+#include "cache/sharing.h"
+#include "core/error.h"
+#include "mesh/mesh_check.h"
+#include "mesh/mesh_io.h"
+#include "scenes.h"
+
+using namespace aobox;
+
+namespace {
+
+// A scene, its vertex points and the cache's context over them.
+struct Staged {
+  std::unique_ptr<TracedScene> scene;
+  SamplePoints points;
+  std::vector<uint32_t> identity;
+  std::unique_ptr<CacheContext> ctx;
+};
+
+Staged stage(const Mesh& mesh, CacheOptions options = {}) {
+  Staged s;
+  s.scene = TracedScene::build(mesh, triangulate(mesh));
+  s.points = vertex_points(mesh, vertex_normals(mesh), s.scene->frame());
+  s.identity.resize(s.points.size());
+  for (size_t i = 0; i < s.identity.size(); ++i) s.identity[i] = uint32_t(i);
+  s.ctx = std::make_unique<CacheContext>(*s.scene, s.points, s.identity, options);
+  return s;
+}
+
+Mesh bunny() { return read_mesh(std::string(AOBOX_MESHES) + "/bunny.obj"); }
+
+}  // namespace
+
+TEST(CacheStages, FirstRecordsAreAnIndependentSetWithinTheirRings) {
+  Staged s = stage(bunny());
+  const CacheContext& ctx = *s.ctx;
+  ASSERT_EQ(ctx.options.record_rings, 2);
+  PointSelection records = choose_first_records(ctx);
+  MeshRings rings(s.points);
+  size_t count = 0;
+  for (size_t p = 0; p < ctx.n; ++p) {
+    if (!records[p]) continue;
+    ++count;
+    for (uint32_t q : rings.around(p, ctx.options.record_rings)) EXPECT_TRUE(q == p || !records[q]) << p << " " << q;
+  }
+  // And every other point has a point of larger priority within its rings.
+  for (size_t p = 0; p < ctx.n; ++p) {
+    if (records[p]) continue;
+    bool outranked = false;
+    for (uint32_t q : rings.around(p, ctx.options.record_rings))
+      outranked |= record_priority(q) > record_priority(p);
+    EXPECT_TRUE(outranked) << p;
+  }
+  EXPECT_GT(count, ctx.n / 40);
+  EXPECT_LT(count, ctx.n / 5);
+}
+
+TEST(CacheStages, BothNearbyRecordSearchesGiveTheSameLists) {
+  Staged s = stage(bunny());
+  const CacheContext& ctx = *s.ctx;
+  Records records;
+  records.slot.assign(ctx.n, UINT32_MAX);
+  records.is_record = choose_first_records(ctx);
+  PointSelection no_fallback(ctx.n, 0), trying(ctx.n, 0);
+  // One point in 17 is left to the fallback: it must be left out of both lists.
+  for (size_t p = 0; p < ctx.n; p += 17) no_fallback[p] = 1;
+  add_record_slots(ctx, records.is_record, no_fallback, records);
+  std::vector<uint32_t> record_points;
+  for (size_t p = 0; p < ctx.n; ++p) {
+    trying[p] = !records.is_record[p] && p % 3 != 0;
+    if (records.slot[p] != UINT32_MAX && !no_fallback[p]) record_points.push_back(uint32_t(p));
+  }
+  MeshRings rings(s.points);
+  NearbyRecords from_points = find_nearby_records_from_points(ctx, trying, records, no_fallback, rings);
+  NearbyRecords from_records = find_nearby_records_from_records(ctx, trying, record_points, rings);
+  EXPECT_EQ(from_points.offsets, from_records.offsets);
+  EXPECT_EQ(from_points.records, from_records.records);
+  EXPECT_GT(from_points.records.size(), ctx.n);  // several records per point trying
+  for (uint32_t q : from_points.records) EXPECT_FALSE(no_fallback[q]);
+}
+
+TEST(CacheStages, CornerGatherEqualsABruteForceGather) {
+  Mesh mesh = test::sphere(1.0, 2);
+  test::append(mesh, test::plane(6));
+  CacheOptions small_boxes;
+  small_boxes.box_size = 4;
+  Staged s = stage(mesh, small_boxes);
+  const CacheContext& ctx = *s.ctx;
+  const AmbientOctree& octree = ctx.octree;
+  PointSelection all(ctx.n, 1);
+  CornerUses uses;
+  uses.offsets.assign(ctx.n + 1, 0);
+  BufferStore store;
+  gather_corners(ctx, all, uses, store);
+  ASSERT_GT(store.size(), 8u);
+  std::map<uint64_t, uint32_t> deepest;  // per corner key, the deepest box that gathered it
+  for (size_t p = 0; p < ctx.n; ++p) {
+    // Brute force: every distinct box among p's and its neighbours', every
+    // corner in front of p (within 1% of a box), summed per key over the
+    // distinct (key, depth) pairs.
+    std::set<uint32_t> boxes;
+    if (octree.leaf_of(p) == UINT32_MAX) continue;
+    boxes.insert(octree.leaf_of(p));
+    for (uint32_t i = s.points.neighbor_offsets[p]; i < s.points.neighbor_offsets[p + 1]; ++i)
+      if (octree.leaf_of(s.points.neighbors[i]) != UINT32_MAX) boxes.insert(octree.leaf_of(s.points.neighbors[i]));
+    std::map<uint64_t, double> expected;
+    std::set<std::pair<uint64_t, uint32_t>> seen;
+    for (uint32_t b : boxes) {
+      const auto& leaf = octree.leaves()[b];
+      const double size = octree.leaf_size(leaf);
+      for (int c = 0; c < 8; ++c) {
+        uint64_t key = octree.corner_key(leaf, c);
+        Vec3f cp = octree.corner_position(key), x = s.points.position[p];
+        double w = 1;
+        for (int a = 0; a < 3; ++a) w *= std::max(0.0, 1.0 - std::fabs(double(cp[a]) - x[a]) / size);
+        if (!(w > 0) || dot(s.points.normal[p], cp - x) < -0.01 * size) continue;
+        if (!seen.insert({key, leaf.depth}).second) continue;
+        expected[key] += w;
+        deepest[key] = std::max(deepest[key], leaf.depth);
+      }
+    }
+    std::map<uint64_t, double> gathered;
+    for (uint32_t u = uses.offsets[p]; u < uses.offsets[p + 1]; ++u) {
+      uint64_t key = store.keys[uses.uses[u].key];
+      EXPECT_EQ(gathered.count(key), 0u) << "one entry per buffer and point";
+      gathered[key] = uses.uses[u].weight;
+    }
+    ASSERT_EQ(gathered.size(), expected.size()) << p;
+    for (const auto& [key, w] : expected) EXPECT_NEAR(gathered[key], w, 1e-5) << p;
+  }
+  ASSERT_EQ(deepest.size(), store.size()) << "a buffer for every gathered corner, and no other";
+  for (size_t b = 0; b < store.size(); ++b)
+    EXPECT_FLOAT_EQ(store.buffers[b].t_start, ctx.options.rho * ctx.root_size / float(1u << deepest[store.keys[b]]));
+}
+
+TEST(CacheStages, APlanesNearFieldTracesNothing) {
+  Staged s = stage(test::plane(16));
+  const CacheContext& ctx = *s.ctx;
+  PointSelection all(ctx.n, 1);
+  CornerUses uses;
+  uses.offsets.assign(ctx.n + 1, 0);
+  BufferStore store;
+  gather_corners(ctx, all, uses, store);
+  grow_buffer_storage(ctx, store);
+  NearFields near = make_near_fields(ctx);
+  CacheCounters counters;
+  trace_near_fields(ctx, all, uses, store, near, counters, {});
+  EXPECT_EQ(counters.rays_near.load(), 0u);
+  EXPECT_EQ(counters.near_empty.load(), ctx.n);
+  for (uint64_t word : near.blocked) EXPECT_EQ(word, 0u);
+}
+
+TEST(CacheStages, ANearFieldBlocksOnlyCellsOfTheHemisphere) {
+  // A floor at the foot of a wall: the floor points near the wall trace their
+  // near fields, and what they find blocked lies above their horizon.
+  Staged s = stage(test::floor_and_wall(1.0));
+  const CacheContext& ctx = *s.ctx;
+  PointSelection all(ctx.n, 1);
+  CornerUses uses;
+  uses.offsets.assign(ctx.n + 1, 0);
+  BufferStore store;
+  gather_corners(ctx, all, uses, store);
+  grow_buffer_storage(ctx, store);
+  NearFields near = make_near_fields(ctx);
+  CacheCounters counters;
+  trace_near_fields(ctx, all, uses, store, near, counters, {});
+  EXPECT_GT(counters.rays_near.load(), 0u);
+  size_t blocked_cells = 0;
+  for (size_t p = 0; p < ctx.n; ++p)
+    for (int c = 0; c < ctx.cell_count; ++c) {
+      if (!test_bit(&near.blocked[near.word(p)], c)) continue;
+      ++blocked_cells;
+      EXPECT_TRUE(test_bit(&near.hemisphere[near.word(p)], c));
+      EXPECT_GT(dot(ctx.cells.form_factor(c), s.points.normal[p]), 0.0f);
+    }
+  EXPECT_GT(blocked_cells, 0u);
+}
+
+TEST(CacheOptionTable, PresetsClampsAndNames) {
+  CacheOptions fast = cache_preset("fast"), standard = cache_preset("default"), accurate = cache_preset("accurate");
+  EXPECT_EQ(fast.buffer_resolution, 6);
+  EXPECT_EQ(standard.buffer_resolution, CacheOptions().buffer_resolution);
+  EXPECT_EQ(accurate.box_size, 12.0f);
+  EXPECT_EQ(accurate.buffer_resolution, 12);
+  EXPECT_EQ(accurate.buffer_cell_rays, 3);
+  EXPECT_THROW(cache_preset("fastest"), Error);
+
+  CacheOptions wild;
+  wild.buffer_resolution = 1;
+  wild.buffer_cell_rays = 64;
+  wild.box_size = 100;
+  wild.horizon_degrees = -5;
+  CacheOptions clamped = clamp_cache_options(wild);
+  EXPECT_EQ(clamped.buffer_resolution, 2);
+  EXPECT_EQ(clamped.buffer_cell_rays, 16);
+  EXPECT_EQ(clamped.box_size, 32.0f);
+  EXPECT_EQ(clamped.horizon_degrees, 0.0f);
+  EXPECT_EQ(resolve_cache_options(wild).cell_rays, 16);
+
+  EXPECT_EQ(find_cache_option("R"), find_cache_option("buffer_resolution"));
+  EXPECT_EQ(find_cache_option("buffer_res"), find_cache_option("buffer_resolution"));
+  EXPECT_EQ(find_cache_option("nonsense"), nullptr);
+  nlohmann::json j = cache_options_json(standard);
+  EXPECT_EQ(j.size(), cache_option_table().size());
+  for (const CacheOptionSpec& spec : cache_option_table()) {
+    ASSERT_TRUE(j.contains(spec.name)) << spec.name;
+    EXPECT_DOUBLE_EQ(j[spec.name].get<double>(), spec.get(standard)) << spec.name;
+    EXPECT_EQ(spec.get(clamp_cache_options(standard)), spec.get(standard)) << spec.name << ": default out of range";
+  }
+}
