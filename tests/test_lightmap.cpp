@@ -209,6 +209,51 @@ TEST(Lightmap, SupersampleAndFaceNormals) {
   }
 }
 
+// The cache's texel gather (cache/texel_gather.h): a large flat chart with a
+// box standing on it, whose shadow is a smooth gradient within D, is mostly
+// interpolated, and within 0.02 RMSE of a 1024-ray Monte Carlo bake.
+TEST(Lightmap, CacheInterpolatesMostOfALargeFlatChart) {
+  const int R = 128;
+  Mesh m = test::uv_plane(8);
+  for (Vec3d& p : m.positions) p = p * 2.0;
+  Mesh cube = test::box({0.8, 0.8, 0.0}, {1.2, 1.2, 0.4});
+  uint32_t base = uint32_t(m.vertex_count());
+  m.positions.insert(m.positions.end(), cube.positions.begin(), cube.positions.end());
+  for (size_t f = 0; f < cube.face_count(); ++f) {
+    std::vector<uint32_t> face;
+    for (uint32_t c = cube.face_offsets[f]; c < cube.face_offsets[f + 1]; ++c) face.push_back(base + cube.face_vertices[c]);
+    m.add_face(face);
+  }
+  m.corner_texcoord.resize(m.corner_count(), -1);  // the box only occludes
+  std::string dir = test::temp_dir("lm-gather");
+  BakeJob job;
+  job.input = write_uv_mesh(dir, "mesh.obj", m);
+  job.distance.value = 0.5;
+  job.lightmap.texels = R;
+  job.lightmap.padding = 0;
+  job.method = BakeMethod::cache;
+  job.cache = cache_preset("default");
+  job.output = dir + "/cache.exr";
+  BakeSummary cache = run_bake(job);
+  job.method = BakeMethod::monte_carlo;
+  job.monte_carlo.rays = 1024;
+  job.output = dir + "/mc.exr";
+  run_bake(job);
+  const CacheStats& s = cache.cache_stats;
+  const double texels = double(s.texels_computed + s.texels_interpolated);
+  ASSERT_GT(texels, 0.9 * R * R);
+  EXPECT_GE(double(s.texels_interpolated), 0.8 * texels);
+  EXPECT_EQ(cache.rays_traced, s.rays_texels + uint64_t(job.lightmap.inside_rays) * size_t(R * R));
+  Lightmap a = read_lightmap_exr(dir + "/cache.exr").map, b = read_lightmap_exr(dir + "/mc.exr").map;
+  double sum = 0, shadowed = 0;
+  for (size_t i = 0; i < a.value.size(); ++i) {
+    sum += (double(a.value[i]) - b.value[i]) * (double(a.value[i]) - b.value[i]);
+    shadowed += b.value[i] < 0.9f;
+  }
+  EXPECT_LT(std::sqrt(sum / double(a.value.size())), 0.02);
+  EXPECT_GT(shadowed, 0.05 * R * R);  // the scene has a shadow to interpolate
+}
+
 TEST(Lightmap, InsideGeometryTexelsAreMarkedAndFilled) {
   // A floor 2 x 2 with its own UV chart, and a closed box standing on it that
   // covers the floor's middle: floor texels under the box see its inside.

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "bake/bake_job.h"
+#include "cache/texel_gather.h"
 #include "core/error.h"
 #include "core/parallel.h"
 #include "core/timer.h"
@@ -96,6 +97,35 @@ LightmapSamples build_lightmap_samples(const Mesh& mesh, const std::vector<Vec3f
   return s;
 }
 
+std::vector<float> bake_lightmap_cache(const LightmapSamples& samples, const CacheOptions& cache,
+                                       const ProgressCallback& progress, CacheStats* stats) {
+  Stopwatch clock;
+  TexelGrid grid;
+  grid.width = samples.texels.width;
+  grid.height = samples.texels.height;
+  grid.texels = &samples.texels.texels;
+  grid.slot = &samples.texels.slot;
+  grid.inside = &samples.inside;
+  grid.samples_per_texel = samples.texels.samples_per_texel();
+  TexelGatherOptions options;
+  options.step = cache.texel_step;
+  options.spread = cache.texel_spread;
+  options.rays = cache.texel_rays;
+  options.seed = cache.seed;
+  options.max_distance = cache.max_distance;
+  TexelGatherStats gather;
+  std::vector<float> values = bake_texels_adaptively(*samples.scene, grid, samples.points, options, progress, &gather);
+  if (stats) {
+    *stats = {};
+    stats->points = samples.points.size();
+    stats->texels_computed = gather.texels_computed;
+    stats->texels_interpolated = gather.texels_interpolated;
+    stats->rays_texels = gather.rays;
+    stats->seconds_texels = clock.seconds();
+  }
+  return values;
+}
+
 Lightmap lightmap_from_samples(const LightmapSamples& s, const std::vector<float>& accessibility, double* mean_baked) {
   const TexelPoints& tp = s.texels;
   const size_t K = tp.samples_per_texel();
@@ -158,7 +188,18 @@ BakeSummary run_lightmap_bake(const BakeJob& job) {
   summary.seconds.build = clock.seconds();
 
   clock.restart();
-  std::vector<float> accessibility = bake_points(job, *samples.scene, samples.points, summary);
+  std::vector<float> accessibility;
+  if (job.method == BakeMethod::cache) {
+    CacheOptions cache = job.cache;
+    cache.seed = job.monte_carlo.seed;
+    summary.max_distance = job.distance.resolve(summary.check.bounds.diagonal());
+    cache.max_distance = float(summary.max_distance);
+    accessibility = bake_lightmap_cache(samples, cache, job.progress, &summary.cache_stats);
+    summary.rays_traced = summary.cache_stats.rays_total();
+    summary.method_stats = summary.cache_stats.as_map();
+  } else {
+    accessibility = bake_points(job, *samples.scene, samples.points, summary);
+  }
   summary.rays_traced += uint64_t(lo.inside_rays) * samples.texels.texels.size();
   summary.seconds.bake = clock.seconds();
 

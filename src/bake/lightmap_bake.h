@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "cache/ambient_cache.h"
 #include "output/lightmap.h"
 #include "points/texel_points.h"
 #include "points/unwrap.h"
@@ -55,6 +56,11 @@ struct LightmapSamples {
   std::vector<uint8_t> inside;         // per covered texel: 1 = inside other geometry, not baked
   SamplePoints points;                 // the samples of the texels not inside, texel by texel
 };
+
+// The cache's lightmap bake: the texel gather (cache/texel_gather.h) over
+// the samples. Fills the texel fields of `stats`.
+std::vector<float> bake_lightmap_cache(const LightmapSamples& samples, const CacheOptions& cache,
+                                       const ProgressCallback& progress, CacheStats* stats);
 
 // The build phase: the traced scene, the texel samples and the inside test.
 // Sets stats.texels, stats.samples, stats.seconds_texels and stats.seconds_inside.

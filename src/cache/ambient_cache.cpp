@@ -38,7 +38,8 @@ CacheOptions cache_preset(const std::string& quality) {
 std::vector<std::pair<const char*, double>> CacheStats::phase_seconds() const {
   return {{"octree", seconds_octree},       {"records", seconds_records}, {"gather", seconds_gather},
           {"near", seconds_near},           {"buffers", seconds_buffers}, {"evaluate", seconds_evaluate},
-          {"sharing", seconds_sharing},     {"smoothing", seconds_smoothing}, {"fallback", seconds_fallback}};
+          {"sharing", seconds_sharing},     {"smoothing", seconds_smoothing}, {"fallback", seconds_fallback},
+          {"texels", seconds_texels}};
 }
 
 std::map<std::string, double> CacheStats::as_map() const {
@@ -62,6 +63,9 @@ std::map<std::string, double> CacheStats::as_map() const {
       {"points_computed_alone", double(points_computed_alone)},
       {"points_fallback", double(points_fallback)},
       {"points_without_normal", double(points_without_normal)},
+      {"texels_computed", double(texels_computed)},
+      {"texels_interpolated", double(texels_interpolated)},
+      {"rays_texels", double(rays_texels)},
   };
   for (const auto& [phase, seconds] : phase_seconds()) m[std::string("seconds_") + phase] = seconds;
   for (size_t d = 0; d < boxes_per_depth.size(); ++d)

@@ -54,6 +54,12 @@ struct CacheOptions {
   // agree with their own within near_share_spread: a second, wider gather
   // that spreads what is left of the buffers' noise (0 = off).
   int share_smooth_rings = 2;
+  // Lightmaps: the texel gather (texel_gather.h) computes every texel_step-th
+  // texel with texel_rays Monte Carlo rays and interpolates the cells whose
+  // corners agree within texel_spread.
+  int texel_step = 4;
+  float texel_spread = 0.1f;
+  uint32_t texel_rays = 128;
   uint64_t seed = 0;
   float max_distance = INFINITY;  // D in scene units
 };
@@ -79,6 +85,8 @@ struct CacheStats {
   uint64_t points_computed_alone = 0;     // could not share: computed in full, read by no one
   uint64_t points_fallback = 0;           // no usable corner: traced directly
   uint64_t points_without_normal = 0;     // baked over the sphere by Monte Carlo
+  // Lightmaps (the texel gather): texels computed and interpolated, and the computed texels' rays.
+  uint64_t texels_computed = 0, texels_interpolated = 0, rays_texels = 0;
   uint64_t box_tests = 0;                 // box visibility tests run (refinement + near field)
   uint64_t buffers_inside = 0;            // buffers rejected as inside a closed solid
   uint32_t max_depth = 0;
@@ -86,11 +94,11 @@ struct CacheStats {
   // what their readers need of them), gather (corners and new buffers), near
   // (near fields and corner tests), buffers, evaluate (the computed points),
   // sharing (the other points reading the records, probes included),
-  // smoothing (the second gather) and fallback.
+  // smoothing (the second gather) and fallback; for lightmaps, the texel gather.
   double seconds_octree = 0, seconds_records = 0, seconds_gather = 0, seconds_near = 0, seconds_buffers = 0,
-         seconds_evaluate = 0, seconds_sharing = 0, seconds_smoothing = 0, seconds_fallback = 0;
+         seconds_evaluate = 0, seconds_sharing = 0, seconds_smoothing = 0, seconds_fallback = 0, seconds_texels = 0;
 
-  uint64_t rays_total() const { return rays_buffer + rays_near + rays_segment + rays_fallback; }
+  uint64_t rays_total() const { return rays_buffer + rays_near + rays_segment + rays_fallback + rays_texels; }
   // The phases' names and seconds, in run order (what -v and sweep print).
   std::vector<std::pair<const char*, double>> phase_seconds() const;
   std::map<std::string, double> as_map() const;

@@ -54,6 +54,13 @@ const std::vector<CacheOptionSpec> kTable = {
      AOBOX_CACHE_FIELD(near_share_turn_degrees, float)},
     {"near_share_reach", "share_reach", nullptr, 0, 1e6, false, kSame, kSame,
      "... within this x the record's harmonic mean distance", AOBOX_CACHE_FIELD(near_share_reach, float)},
+    {"texel_step", "texel_step", nullptr, 1, 64, true, kSame, kSame,
+     "lightmaps: first computed texels every this many in x and y (a power of 2)", AOBOX_CACHE_FIELD(texel_step, int)},
+    {"texel_spread", "texel_spread", nullptr, 0, 1, false, kSame, kSame,
+     "lightmaps: a texel cell interpolates when its corners differ by at most this",
+     AOBOX_CACHE_FIELD(texel_spread, float)},
+    {"texel_rays", "texel_rays", nullptr, 1, kMaxFallbackRays, true, kSame, kSame,
+     "lightmaps: Monte Carlo rays of a computed texel", AOBOX_CACHE_FIELD(texel_rays, uint32_t)},
 };
 
 #undef AOBOX_CACHE_FIELD

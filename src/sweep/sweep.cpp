@@ -450,7 +450,8 @@ SweepResult run_sweep(const SweepOptions& options) {
     CacheStats stats;
     timed(run, [&] {
       stats = {};
-      return bake_cache(scene, points, run.cache, progress, &stats);
+      return samples.texels ? bake_lightmap_cache(samples.lightmap, run.cache, progress, &stats)
+                            : bake_cache(scene, points, run.cache, progress, &stats);
     });
     run.rays_traced = stats.rays_total();
     run.method_stats = stats.as_map();

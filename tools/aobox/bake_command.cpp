@@ -19,6 +19,15 @@ void print_cache_stats(const CacheStats& s) {
   const double points = std::max<double>(1.0, double(s.points));
   auto per_point = [points](uint64_t count) { return double(count) / points; };
   auto percent = [points](uint64_t count) { return 100.0 * double(count) / points; };
+  if (s.texels_computed + s.texels_interpolated > 0) {  // a lightmap: the texel gather
+    const double texels = double(s.texels_computed + s.texels_interpolated);
+    fmt::print(stderr,
+               "aobox cache: texels computed {} ({:.1f}%), interpolated {} ({:.1f}%); rays per sample {:.1f}; "
+               "seconds {:.3f}\n",
+               s.texels_computed, 100.0 * double(s.texels_computed) / texels, s.texels_interpolated,
+               100.0 * double(s.texels_interpolated) / texels, per_point(s.rays_texels), s.seconds_texels);
+    return;
+  }
   std::string depths;
   for (size_t d = 0; d < s.boxes_per_depth.size(); ++d)
     if (s.boxes_per_depth[d]) depths += fmt::format("{}{}:{}", depths.empty() ? "" : ", ", d, s.boxes_per_depth[d]);

@@ -1,0 +1,344 @@
+#include "cache/texel_gather.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/parallel.h"
+#include "core/sampling.h"
+#include "reference/monte_carlo.h"
+
+namespace aobox {
+
+namespace {
+
+enum TexelState : uint8_t { kNotBaked = 0, kUnknown = 1, kComputed = 2, kInterpolated = 3 };
+
+// A cell of 4 or more texels a side is interpolated only when its computed
+// centre texel is within this share of the spread of what its corners
+// predict there: corners alone miss a shadow or a feature inside the cell
+// (cellar at step 8: max error 0.19 without the check).
+constexpr float kCentreShare = 0.5f;
+
+// Per image texel: its state, value, first sample, position and normal.
+struct TexelImage {
+  int width = 0, height = 0;
+  std::vector<uint8_t> state;
+  std::vector<float> value;
+  std::vector<uint32_t> first_sample;  // UINT32_MAX: not baked
+  std::vector<uint32_t> texel_of_sample;
+
+  size_t index(int x, int y) const { return size_t(y) * size_t(width) + size_t(x); }
+  bool inside_image(int x, int y) const { return x >= 0 && y >= 0 && x < width && y < height; }
+};
+
+TexelImage make_texel_image(const TexelGrid& grid) {
+  TexelImage image;
+  image.width = grid.width;
+  image.height = grid.height;
+  const size_t count = size_t(grid.width) * size_t(grid.height);
+  image.state.assign(count, kNotBaked);
+  image.value.assign(count, 0.0f);
+  image.first_sample.assign(count, UINT32_MAX);
+  uint32_t next = 0;
+  for (size_t g = 0; g < grid.texels->size(); ++g) {
+    if ((*grid.inside)[g]) continue;
+    uint32_t t = (*grid.texels)[g];
+    image.state[t] = kUnknown;
+    image.first_sample[t] = next;
+    next += uint32_t(grid.samples_per_texel);
+    image.texel_of_sample.insert(image.texel_of_sample.end(), grid.samples_per_texel, t);
+  }
+  return image;
+}
+
+// Computes the listed texels (all their samples) with the Monte Carlo baker.
+void compute_texels(const TracedScene& scene, const SamplePoints& points, const TexelGrid& grid,
+                    const TexelGatherOptions& options, const std::vector<uint32_t>& texels, TexelImage& image,
+                    std::vector<float>& sample_values, TexelGatherStats& stats) {
+  if (texels.empty()) return;
+  const size_t K = grid.samples_per_texel;
+  std::vector<uint32_t> subset;
+  subset.reserve(texels.size() * K);
+  for (uint32_t t : texels)
+    for (size_t k = 0; k < K; ++k) subset.push_back(image.first_sample[t] + uint32_t(k));
+  MonteCarloOptions mc;
+  mc.rays = options.rays;
+  mc.seed = options.seed;
+  mc.max_distance = options.max_distance;
+  MonteCarloStats mc_stats;
+  std::vector<float> values = bake_monte_carlo(scene, scene.frame(), points, mc, {}, &mc_stats, &subset);
+  stats.rays += mc_stats.rays_traced;
+  for (size_t i = 0; i < texels.size(); ++i) {
+    double sum = 0;
+    for (size_t k = 0; k < K; ++k) {
+      sample_values[subset[i * K + k]] = values[i * K + k];
+      sum += values[i * K + k];
+    }
+    image.value[texels[i]] = float(sum / double(K));
+    image.state[texels[i]] = kComputed;
+  }
+}
+
+// Whether corner texel c may be read at texel t: on one smooth patch with it.
+bool corner_serves(const SamplePoints& points, const TexelImage& image, size_t c, size_t t, float texel_distance,
+                   float cos_normal, float reach) {
+  uint32_t pc = image.first_sample[c], pt = image.first_sample[t];
+  if (dot(points.normal[pc], points.normal[pt]) < cos_normal) return false;
+  float limit = reach * texel_distance * std::fmax(points.spacing[pt], points.spacing[pc]);
+  return length(points.position[pc] - points.position[pt]) <= limit;
+}
+
+// Whether the four corners of the cell [x0, x0 + s] x [y0, y0 + s] (clamped
+// to the image) are computed and agree within the spread.
+// A corner outside every chart (an empty texel) is left out: at a chart's
+// border the cells that straddle it are read from the three corners inside
+// (MinCorners), and the border texels need not all be computed.
+constexpr int kMinCorners = 3;
+
+bool corners_agree(const TexelGatherOptions& options, int x0, int y0, int s, const TexelImage& image) {
+  const int xs[2] = {x0, std::min(x0 + s, image.width - 1)}, ys[2] = {y0, std::min(y0 + s, image.height - 1)};
+  float lo = INFINITY, hi = -INFINITY;
+  int computed = 0;
+  for (int k = 0; k < 4; ++k) {
+    size_t c = image.index(xs[k & 1], ys[k >> 1]);
+    if (image.state[c] == kNotBaked) continue;
+    if (image.state[c] != kComputed) return false;
+    ++computed;
+    lo = std::fmin(lo, image.value[c]);
+    hi = std::fmax(hi, image.value[c]);
+  }
+  return computed >= kMinCorners && hi - lo <= options.spread;
+}
+
+// Bilinear weights of the point (fx, fy) over the computed corners, renormalised.
+float blend_corners(const TexelImage& image, const size_t corner[4], float fx, float fy) {
+  const float w[4] = {(1 - fx) * (1 - fy), fx * (1 - fy), (1 - fx) * fy, fx * fy};
+  float sum = 0, total = 0;
+  for (int k = 0; k < 4; ++k) {
+    if (image.state[corner[k]] != kComputed) continue;
+    sum += w[k] * image.value[corner[k]];
+    total += w[k];
+  }
+  return total > 0 ? sum / total : -1.0f;
+}
+
+// The centre texel of a cell large enough to have one.
+bool cell_centre(int x0, int y0, int s, const TexelImage& image, size_t& centre) {
+  if (s < 4) return false;
+  int x = x0 + s / 2, y = y0 + s / 2;
+  if (!image.inside_image(x, y)) return false;
+  centre = image.index(x, y);
+  return true;
+}
+
+// The cell [x0, x0 + s] x [y0, y0 + s]: interpolates its unknown texels and
+// returns true when its corners allow it (all four computed, agreeing, on one
+// smooth patch with every texel to fill, and a computed centre texel close
+// to what they predict there); else leaves it unchanged.
+bool interpolate_cell(const SamplePoints& points, const TexelGatherOptions& options, int x0, int y0, int s,
+                      TexelImage& image, std::vector<float>& cell_values) {
+  if (!corners_agree(options, x0, y0, s, image)) return false;
+  const int xs[2] = {x0, std::min(x0 + s, image.width - 1)}, ys[2] = {y0, std::min(y0 + s, image.height - 1)};
+  size_t corner[4];
+  for (int k = 0; k < 4; ++k) corner[k] = image.index(xs[k & 1], ys[k >> 1]);
+  const float cos_normal = std::cos(options.normal_degrees * kPi / 180.0f);
+  const int x_end = xs[1], y_end = ys[1];
+  cell_values.assign(size_t(s + 1) * size_t(s + 1), -1.0f);
+  for (int y = y0; y <= y_end; ++y)
+    for (int x = x0; x <= x_end; ++x) {
+      size_t t = image.index(x, y);
+      if (image.state[t] != kUnknown) continue;
+      float fx = xs[1] > xs[0] ? float(x - xs[0]) / float(xs[1] - xs[0]) : 0.0f;
+      float fy = ys[1] > ys[0] ? float(y - ys[0]) / float(ys[1] - ys[0]) : 0.0f;
+      for (int k = 0; k < 4; ++k) {
+        if (image.state[corner[k]] != kComputed) continue;
+        float dx = float(x - xs[k & 1]), dy = float(y - ys[k >> 1]);
+        if (!corner_serves(points, image, corner[k], t, std::sqrt(dx * dx + dy * dy), cos_normal, options.reach))
+          return false;
+      }
+      float v = blend_corners(image, corner, fx, fy);
+      if (v < 0) return false;
+      cell_values[size_t(y - y0) * size_t(s + 1) + size_t(x - x0)] = v;
+    }
+  size_t centre;
+  if (cell_centre(x0, y0, s, image, centre) && image.state[centre] == kComputed) {
+    int cx = x0 + s / 2 - x0, cy = y0 + s / 2 - y0;
+    float fx = float(cx) / float(std::max(1, xs[1] - xs[0])), fy = float(cy) / float(std::max(1, ys[1] - ys[0]));
+    float predicted = blend_corners(image, corner, fx, fy);
+    if (std::fabs(predicted - image.value[centre]) > kCentreShare * options.spread) return false;
+  }
+  for (int y = y0; y <= y_end; ++y)
+    for (int x = x0; x <= x_end; ++x) {
+      float v = cell_values[size_t(y - y0) * size_t(s + 1) + size_t(x - x0)];
+      if (v < 0) continue;
+      size_t t = image.index(x, y);
+      image.value[t] = v;
+      image.state[t] = kInterpolated;
+    }
+  return true;
+}
+
+// The unknown texels on the lattice of spacing s within the cells to refine
+// (cells of spacing 2 s, listed by their lower corner).
+std::vector<uint32_t> lattice_texels(const TexelImage& image, const std::vector<std::pair<int, int>>& cells, int s) {
+  std::vector<uint32_t> out;
+  for (const auto& [x0, y0] : cells)
+    for (int y = y0; y <= y0 + 2 * s; y += s)
+      for (int x = x0; x <= x0 + 2 * s; x += s) {
+        if (!image.inside_image(x, y)) continue;
+        size_t t = image.index(x, y);
+        if (image.state[t] == kUnknown) out.push_back(uint32_t(t));
+      }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+bool any_unknown(int x0, int y0, int s, const TexelImage& image) {
+  for (int y = y0; y <= std::min(y0 + s, image.height - 1); ++y)
+    for (int x = x0; x <= std::min(x0 + s, image.width - 1); ++x)
+      if (image.state[image.index(x, y)] == kUnknown) return true;
+  return false;
+}
+
+// The centres still unknown of the cells whose corners agree: computed
+// before those cells are judged.
+std::vector<uint32_t> centres_to_check(const TexelGatherOptions& options, const std::vector<std::pair<int, int>>& cells,
+                                       int s, const TexelImage& image) {
+  std::vector<uint32_t> out;
+  for (const auto& [x0, y0] : cells) {
+    size_t centre;
+    if (cell_centre(x0, y0, s, image, centre) && image.state[centre] == kUnknown && any_unknown(x0, y0, s, image) &&
+        corners_agree(options, x0, y0, s, image))
+      out.push_back(uint32_t(centre));
+  }
+  return out;
+}
+
+// Tries to interpolate the cells; returns those that must be split.
+std::vector<std::pair<int, int>> interpolate_cells(const SamplePoints& points, const TexelGatherOptions& options,
+                                                   const std::vector<std::pair<int, int>>& cells, int s,
+                                                   TexelImage& image) {
+  // Cells of one level touch only along their edges, where both read the
+  // same corners: serial is simple and cheap next to the tracing.
+  std::vector<std::pair<int, int>> split;
+  std::vector<float> scratch;
+  for (const auto& [x0, y0] : cells) {
+    if (!any_unknown(x0, y0, s, image)) continue;
+    if (!interpolate_cell(points, options, x0, y0, s, image, scratch)) split.push_back({x0, y0});
+  }
+  return split;
+}
+
+// The four children of each cell of spacing 2 s.
+std::vector<std::pair<int, int>> child_cells(const std::vector<std::pair<int, int>>& cells, int s,
+                                             const TexelImage& image) {
+  std::vector<std::pair<int, int>> children;
+  for (const auto& [x0, y0] : cells)
+    for (int dy = 0; dy < 2; ++dy)
+      for (int dx = 0; dx < 2; ++dx) {
+        int x = x0 + dx * s, y = y0 + dy * s;
+        if (image.inside_image(x, y)) children.push_back({x, y});
+      }
+  return children;
+}
+
+// A texel no cell could fill, at a chart's border, is read from the texels
+// around it on the mesh (its sample's neighbours: the adjacent texels of its
+// chart and those across UV seams) when at least kMinNeighbours of them are
+// known from this pass's start, face within normal_degrees of it, lie within
+// reach x footprint and agree within the spread: their mean. Per-triangle
+// charts (the cellar) leave a third of the texels on chart borders otherwise.
+constexpr int kMinNeighbours = 3;
+
+uint64_t fill_from_neighbours(const SamplePoints& points, const TexelGatherOptions& options, TexelImage& image) {
+  const float cos_normal = std::cos(options.normal_degrees * kPi / 180.0f);
+  std::vector<std::pair<uint32_t, float>> filled;
+  for (size_t t = 0; t < image.state.size(); ++t) {
+    if (image.state[t] != kUnknown) continue;
+    const uint32_t p = image.first_sample[t];
+    float lo = INFINITY, hi = -INFINITY;
+    double sum = 0;
+    int count = 0;
+    bool compatible = true;
+    for (uint32_t i = points.neighbor_offsets[p]; i < points.neighbor_offsets[p + 1] && compatible; ++i) {
+      const uint32_t q = points.neighbors[i], u = image.texel_of_sample[q];
+      if (u == t || image.state[u] != kComputed) continue;
+      compatible = dot(points.normal[q], points.normal[p]) >= cos_normal &&
+                   length(points.position[q] - points.position[p]) <= options.reach * 1.5f * points.spacing[p];
+      lo = std::fmin(lo, image.value[u]);
+      hi = std::fmax(hi, image.value[u]);
+      sum += image.value[u];
+      ++count;
+    }
+    if (compatible && count >= kMinNeighbours && hi - lo <= options.spread)
+      filled.push_back({uint32_t(t), float(sum / double(count))});
+  }
+  for (const auto& [t, value] : filled) {
+    image.value[t] = value;
+    image.state[t] = kInterpolated;
+  }
+  return filled.size();
+}
+
+}  // namespace
+
+std::vector<float> bake_texels_adaptively(const TracedScene& scene, const TexelGrid& grid, const SamplePoints& points,
+                                          const TexelGatherOptions& options, const ProgressCallback& progress,
+                                          TexelGatherStats* stats_out) {
+  TexelGatherStats stats;
+  TexelImage image = make_texel_image(grid);
+  std::vector<float> sample_values(points.size(), 0.0f);
+  int step = 1;
+  while (step * 2 <= std::max(1, options.step)) step *= 2;
+  // The first lattice: every cell of spacing `step` over the image.
+  std::vector<std::pair<int, int>> cells;
+  for (int y = 0; y < image.height; y += step)
+    for (int x = 0; x < image.width; x += step) cells.push_back({x, y});
+  std::vector<uint32_t> first;
+  for (int y = 0; y < image.height; y += step)
+    for (int x = 0; x < image.width; x += step)
+      if (image.state[image.index(x, y)] == kUnknown) first.push_back(uint32_t(image.index(x, y)));
+  // Cells at the image's right and bottom edges end at the last column or row.
+  for (int y = 0; y < image.height; y += step)
+    if (image.state[image.index(image.width - 1, y)] == kUnknown) first.push_back(uint32_t(image.index(image.width - 1, y)));
+  for (int x = 0; x < image.width; x += step)
+    if (image.state[image.index(x, image.height - 1)] == kUnknown) first.push_back(uint32_t(image.index(x, image.height - 1)));
+  std::sort(first.begin(), first.end());
+  first.erase(std::unique(first.begin(), first.end()), first.end());
+  ProgressCounter counter(progress, "texels", size_t(std::log2(double(step))) + 2);
+  compute_texels(scene, points, grid, options, first, image, sample_values, stats);
+  stats.computed_per_step.push_back(first.size());
+  for (int s = step; s >= 2; s /= 2) {
+    std::vector<uint32_t> centres = centres_to_check(options, cells, s, image);
+    compute_texels(scene, points, grid, options, centres, image, sample_values, stats);
+    std::vector<std::pair<int, int>> split = interpolate_cells(points, options, cells, s, image);
+    // Before the last level computes every texel left, the chart borders try their mesh neighbours.
+    if (s == 2) fill_from_neighbours(points, options, image);
+    std::vector<uint32_t> next = lattice_texels(image, split, s / 2);
+    compute_texels(scene, points, grid, options, next, image, sample_values, stats);
+    stats.computed_per_step.push_back(centres.size() + next.size());
+    cells = child_cells(split, s / 2, image);
+    counter.add(1);
+  }
+  // What no cell could fill (cells of spacing 1 have no texel inside).
+  fill_from_neighbours(points, options, image);
+  std::vector<uint32_t> rest;
+  for (size_t t = 0; t < image.state.size(); ++t)
+    if (image.state[t] == kUnknown) rest.push_back(uint32_t(t));
+  compute_texels(scene, points, grid, options, rest, image, sample_values, stats);
+  stats.computed_per_step.back() += rest.size();
+  counter.add(1);
+  for (size_t t = 0; t < image.state.size(); ++t) {
+    if (image.state[t] == kInterpolated) {
+      for (size_t k = 0; k < grid.samples_per_texel; ++k) sample_values[image.first_sample[t] + k] = image.value[t];
+      ++stats.texels_interpolated;
+    }
+    if (image.state[t] == kComputed) ++stats.texels_computed;
+  }
+  stats.texels = stats.texels_computed + stats.texels_interpolated;
+  if (stats_out) *stats_out = std::move(stats);
+  return sample_values;
+}
+
+}  // namespace aobox
