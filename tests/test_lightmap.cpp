@@ -243,7 +243,7 @@ TEST(Lightmap, CacheInterpolatesMostOfALargeFlatChart) {
   const double texels = double(s.texels_computed + s.texels_interpolated);
   ASSERT_GT(texels, 0.9 * R * R);
   EXPECT_GE(double(s.texels_interpolated), 0.8 * texels);
-  EXPECT_EQ(cache.rays_traced, s.rays_texels + uint64_t(job.lightmap.inside_rays) * size_t(R * R));
+  EXPECT_EQ(cache.rays_traced, s.rays_texels);  // the inside test runs lazily, on the computed texels
   Lightmap a = read_lightmap_exr(dir + "/cache.exr").map, b = read_lightmap_exr(dir + "/mc.exr").map;
   double sum = 0, shadowed = 0;
   for (size_t i = 0; i < a.value.size(); ++i) {

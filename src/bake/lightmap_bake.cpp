@@ -69,7 +69,7 @@ Mesh lightmap_layout(Mesh mesh, const std::string& input, const LightmapOptions&
 }
 
 LightmapSamples build_lightmap_samples(const Mesh& mesh, const std::vector<Vec3f>& normals, const LightmapOptions& lo,
-                                       LightmapStats& stats) {
+                                       LightmapStats& stats, bool lazy_inside) {
   LightmapSamples s;
   s.triangulation = triangulate(mesh);
   s.scene = TracedScene::build(mesh, s.triangulation);
@@ -81,8 +81,12 @@ LightmapSamples build_lightmap_samples(const Mesh& mesh, const std::vector<Vec3f
   s.texels = texel_points(mesh, s.triangulation, normals, s.scene->frame(), to);
   stats.seconds_texels = texel_clock.seconds();
   Stopwatch inside_clock;
-  s.inside = lo.inside_rays > 0 ? mark_texels_inside(*s.scene, s.triangulation, normals, s.texels, lo.inside_rays)
-                                : std::vector<uint8_t>(s.texels.texels.size(), 0);
+  s.inside_tested = !lazy_inside || lo.inside_rays <= 0;
+  s.inside_rays = lo.inside_rays;
+  if (!s.inside_tested) s.vertex_normals = normals;
+  s.inside = lo.inside_rays > 0 && !lazy_inside
+                 ? mark_texels_inside(*s.scene, s.triangulation, normals, s.texels, lo.inside_rays)
+                 : std::vector<uint8_t>(s.texels.texels.size(), 0);
   stats.seconds_inside = inside_clock.seconds();
   const size_t K = s.texels.samples_per_texel();
   std::vector<uint32_t> keep;
@@ -90,6 +94,12 @@ LightmapSamples build_lightmap_samples(const Mesh& mesh, const std::vector<Vec3f
   for (size_t g = 0; g < s.texels.texels.size(); ++g)
     if (!s.inside[g])
       for (size_t k = 0; k < K; ++k) keep.push_back(uint32_t(g * K + k));
+  s.first_sample.assign(s.texels.texels.size(), UINT32_MAX);
+  for (size_t g = 0, next = 0; g < s.texels.texels.size(); ++g)
+    if (!s.inside[g]) {
+      s.first_sample[g] = uint32_t(next);
+      next += K;
+    }
   s.points = keep.size() == s.texels.points.size() ? std::move(s.texels.points) : subset_points(s.texels.points, keep);
   s.texels.points = {};
   stats.samples = s.points.size();
@@ -97,10 +107,36 @@ LightmapSamples build_lightmap_samples(const Mesh& mesh, const std::vector<Vec3f
   return s;
 }
 
-std::vector<float> bake_lightmap_cache(const LightmapSamples& samples, const CacheOptions& cache,
+namespace {
+
+// The inside test of the covered texels `texels` alone (indices g), as
+// mark_texels_inside runs it on every texel.
+std::vector<uint8_t> inside_of_texels(const LightmapSamples& samples, const std::vector<uint32_t>& texels) {
+  const size_t K = samples.texels.samples_per_texel();
+  TexelPoints subset;
+  subset.width = samples.texels.width;
+  subset.height = samples.texels.height;
+  subset.supersample = samples.texels.supersample;
+  std::vector<uint32_t> keep;
+  keep.reserve(texels.size() * K);
+  for (uint32_t g : texels) {
+    subset.texels.push_back(samples.texels.texels[g]);
+    for (size_t k = 0; k < K; ++k) keep.push_back(samples.first_sample[g] + uint32_t(k));
+  }
+  subset.points = subset_points(samples.points, keep);
+  return mark_texels_inside(*samples.scene, samples.triangulation, samples.vertex_normals, subset,
+                            samples.inside_rays);
+}
+
+}  // namespace
+
+std::vector<float> bake_lightmap_cache(LightmapSamples& samples, const CacheOptions& cache,
                                        const ProgressCallback& progress, CacheStats* stats) {
   Stopwatch clock;
   TexelGrid grid;
+  if (!samples.inside_tested)
+    grid.inside_test = [&samples](const std::vector<uint32_t>& texels) { return inside_of_texels(samples, texels); };
+  grid.inside_rays = samples.inside_tested ? 0 : samples.inside_rays;
   grid.width = samples.texels.width;
   grid.height = samples.texels.height;
   grid.texels = &samples.texels.texels;
@@ -115,12 +151,15 @@ std::vector<float> bake_lightmap_cache(const LightmapSamples& samples, const Cac
   options.max_distance = cache.max_distance;
   TexelGatherStats gather;
   std::vector<float> values = bake_texels_adaptively(*samples.scene, grid, samples.points, options, progress, &gather);
+  for (uint32_t g : gather.inside) samples.inside[g] = 1;
+  samples.texels.stats.inside_texels += gather.inside.size();
   if (stats) {
     *stats = {};
     stats->points = samples.points.size();
     stats->texels_computed = gather.texels_computed;
     stats->texels_interpolated = gather.texels_interpolated;
     stats->rays_texels = gather.rays;
+    stats->texels_inside = gather.inside.size();
     stats->seconds_texels = clock.seconds();
   }
   return values;
@@ -132,14 +171,14 @@ Lightmap lightmap_from_samples(const LightmapSamples& s, const std::vector<float
   Lightmap map(tp.width, tp.height);
   double sum = 0;
   size_t baked = 0;
-  for (size_t g = 0, next = 0; g < tp.texels.size(); ++g) {
+  for (size_t g = 0; g < tp.texels.size(); ++g) {
     uint32_t t = tp.texels[g];
     if (s.inside[g]) {
       map.state[t] = TexelState::filled;
       continue;
     }
     double texel_sum = 0;
-    for (size_t k = 0; k < K; ++k) texel_sum += accessibility[next++];
+    for (size_t k = 0; k < K; ++k) texel_sum += accessibility[s.first_sample[g] + k];
     map.value[t] = float(texel_sum / double(K));
     map.state[t] = TexelState::baked;
     sum += map.value[t];
@@ -184,7 +223,7 @@ BakeSummary run_lightmap_bake(const BakeJob& job) {
   summary.seconds.load = clock.seconds() - summary.seconds.subdivide;
 
   clock.restart();
-  LightmapSamples samples = build_lightmap_samples(mesh, normals, lo, ls);
+  LightmapSamples samples = build_lightmap_samples(mesh, normals, lo, ls, job.method == BakeMethod::cache);
   summary.seconds.build = clock.seconds();
 
   clock.restart();
@@ -200,7 +239,8 @@ BakeSummary run_lightmap_bake(const BakeJob& job) {
   } else {
     accessibility = bake_points(job, *samples.scene, samples.points, summary);
   }
-  summary.rays_traced += uint64_t(lo.inside_rays) * samples.texels.texels.size();
+  if (samples.inside_tested) summary.rays_traced += uint64_t(lo.inside_rays) * samples.texels.texels.size();
+  ls.texels.inside_texels = samples.texels.stats.inside_texels;
   summary.seconds.bake = clock.seconds();
 
   clock.restart();

@@ -54,18 +54,29 @@ struct LightmapSamples {
   std::unique_ptr<TracedScene> scene;  // what every bake traces
   TexelPoints texels;                  // the covered texels (texels.points is empty: see `points`)
   std::vector<uint8_t> inside;         // per covered texel: 1 = inside other geometry, not baked
-  SamplePoints points;                 // the samples of the texels not inside, texel by texel
+  SamplePoints points;                 // the samples of the texels baked, texel by texel
+  // Per covered texel: its first sample in `points`, or UINT32_MAX when it has none.
+  std::vector<uint32_t> first_sample;
+  // Lazy inside test (the cache): every texel has samples, and the bake tests
+  // only the texels it computes, with these (vertex normals of the mesh).
+  bool inside_tested = true;
+  std::vector<Vec3f> vertex_normals;
+  int inside_rays = 16;
 };
 
 // The cache's lightmap bake: the texel gather (cache/texel_gather.h) over
-// the samples. Fills the texel fields of `stats`.
-std::vector<float> bake_lightmap_cache(const LightmapSamples& samples, const CacheOptions& cache,
+// the samples. Fills the texel fields of `stats`. When the samples were
+// built with lazy_inside, marks the computed texels found inside geometry in
+// samples.inside (the interpolated ones lie between texels found outside).
+std::vector<float> bake_lightmap_cache(LightmapSamples& samples, const CacheOptions& cache,
                                        const ProgressCallback& progress, CacheStats* stats);
 
 // The build phase: the traced scene, the texel samples and the inside test.
 // Sets stats.texels, stats.samples, stats.seconds_texels and stats.seconds_inside.
+// With lazy_inside the inside test is left to the bake (bake_lightmap_cache
+// tests the texels it computes): every covered texel gets its samples.
 LightmapSamples build_lightmap_samples(const Mesh& mesh, const std::vector<Vec3f>& normals,
-                                       const LightmapOptions& options, LightmapStats& stats);
+                                       const LightmapOptions& options, LightmapStats& stats, bool lazy_inside = false);
 
 // The image from one value per sample of `samples.points`: each baked texel
 // the mean of its samples, each texel inside geometry in state `filled` with

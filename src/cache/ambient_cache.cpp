@@ -66,6 +66,7 @@ std::map<std::string, double> CacheStats::as_map() const {
       {"texels_computed", double(texels_computed)},
       {"texels_interpolated", double(texels_interpolated)},
       {"rays_texels", double(rays_texels)},
+      {"texels_inside", double(texels_inside)},
   };
   for (const auto& [phase, seconds] : phase_seconds()) m[std::string("seconds_") + phase] = seconds;
   for (size_t d = 0; d < boxes_per_depth.size(); ++d)

@@ -86,7 +86,8 @@ struct CacheStats {
   uint64_t points_fallback = 0;           // no usable corner: traced directly
   uint64_t points_without_normal = 0;     // baked over the sphere by Monte Carlo
   // Lightmaps (the texel gather): texels computed and interpolated, and the computed texels' rays.
-  uint64_t texels_computed = 0, texels_interpolated = 0, rays_texels = 0;
+  // Texels the lazy inside test found inside geometry (their rays are in rays_texels).
+  uint64_t texels_computed = 0, texels_interpolated = 0, rays_texels = 0, texels_inside = 0;
   uint64_t box_tests = 0;                 // box visibility tests run (refinement + near field)
   uint64_t buffers_inside = 0;            // buffers rejected as inside a closed solid
   uint32_t max_depth = 0;

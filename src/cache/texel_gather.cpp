@@ -52,9 +52,31 @@ TexelImage make_texel_image(const TexelGrid& grid) {
 }
 
 // Computes the listed texels (all their samples) with the Monte Carlo baker.
+// Leaves out of `texels` those the grid's inside test finds inside
+// geometry (marked not baked, listed in stats.inside).
+std::vector<uint32_t> drop_inside_texels(const TexelGrid& grid, const std::vector<uint32_t>& texels,
+                                         TexelImage& image, TexelGatherStats& stats) {
+  if (!grid.inside_test || texels.empty()) return texels;
+  std::vector<uint32_t> covered(texels.size());
+  for (size_t i = 0; i < texels.size(); ++i) covered[i] = uint32_t((*grid.slot)[texels[i]]);
+  std::vector<uint8_t> inside = grid.inside_test(covered);
+  stats.rays += uint64_t(grid.inside_rays) * texels.size();
+  std::vector<uint32_t> outside;
+  for (size_t i = 0; i < texels.size(); ++i) {
+    if (!inside[i]) {
+      outside.push_back(texels[i]);
+      continue;
+    }
+    image.state[texels[i]] = kNotBaked;
+    stats.inside.push_back(covered[i]);
+  }
+  return outside;
+}
+
 void compute_texels(const TracedScene& scene, const SamplePoints& points, const TexelGrid& grid,
-                    const TexelGatherOptions& options, const std::vector<uint32_t>& texels, TexelImage& image,
+                    const TexelGatherOptions& options, const std::vector<uint32_t>& requested, TexelImage& image,
                     std::vector<float>& sample_values, TexelGatherStats& stats) {
+  const std::vector<uint32_t> texels = drop_inside_texels(grid, requested, image, stats);
   if (texels.empty()) return;
   const size_t K = grid.samples_per_texel;
   std::vector<uint32_t> subset;
@@ -337,6 +359,7 @@ std::vector<float> bake_texels_adaptively(const TracedScene& scene, const TexelG
     if (image.state[t] == kComputed) ++stats.texels_computed;
   }
   stats.texels = stats.texels_computed + stats.texels_interpolated;
+  std::sort(stats.inside.begin(), stats.inside.end());
   if (stats_out) *stats_out = std::move(stats);
   return sample_values;
 }

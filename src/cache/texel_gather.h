@@ -18,6 +18,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "core/progress.h"
@@ -42,6 +43,7 @@ struct TexelGatherStats {
   uint64_t texels_interpolated = 0;
   uint64_t rays = 0;
   std::vector<uint64_t> computed_per_step;  // texels computed at step, step/2, ..., 1
+  std::vector<uint32_t> inside;             // covered texels (g) the inside test found inside geometry
 };
 
 // The lightmap's covered texels as the gather sees them.
@@ -51,6 +53,11 @@ struct TexelGrid {
   const std::vector<int32_t>* slot = nullptr;     // image index -> g, or -1
   const std::vector<uint8_t>* inside = nullptr;   // per g: inside geometry, not baked
   size_t samples_per_texel = 1;                   // the samples of baked texel g are consecutive, in g order
+  // When set, the texels to compute are first tested with it (covered texel
+  // indices g in, 1 = inside geometry out, `inside_rays` rays each): those
+  // inside are not baked, and no cell reads them.
+  std::function<std::vector<uint8_t>(const std::vector<uint32_t>&)> inside_test;
+  int inside_rays = 0;
 };
 
 std::vector<float> bake_texels_adaptively(const TracedScene& scene, const TexelGrid& grid, const SamplePoints& points,

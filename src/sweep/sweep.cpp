@@ -103,9 +103,12 @@ struct SweepSamples {
   size_t samples_per_unit() const { return texels ? lightmap.texels.samples_per_texel() : 1; }
 
   // One value per unit from one value per point.
-  std::vector<float> unit_values(std::vector<float> point_values) const {
+  LightmapSamples lazy_lightmap;  // lightmap sweeps with cache runs: built as `bake --method cache` builds them
+
+  // One value per unit from one value per point (of `of`, the lightmap's samples by default).
+  std::vector<float> unit_values(std::vector<float> point_values, const LightmapSamples* of = nullptr) const {
     if (!texels) return point_values;
-    Lightmap map = lightmap_from_samples(lightmap, point_values);
+    Lightmap map = lightmap_from_samples(of ? *of : lightmap, point_values);
     fill_marked_texels(map);
     std::vector<float> out(units());
     for (size_t g = 0; g < out.size(); ++g) out[g] = map.value[lightmap.texels.texels[g]];
@@ -128,12 +131,7 @@ struct SweepSamples {
   // inside geometry has none, so `units` must not list one.
   std::vector<uint32_t> points_of(const std::vector<uint32_t>& units) const {
     if (!texels) return units;
-    std::vector<uint32_t> first(this->units(), 0);  // first sample of each baked texel
-    for (size_t g = 0, next = 0; g < first.size(); ++g)
-      if (!lightmap.inside[g]) {
-        first[g] = uint32_t(next);
-        next += samples_per_unit();
-      }
+    const std::vector<uint32_t>& first = lightmap.first_sample;
     std::vector<uint32_t> out;
     out.reserve(units.size() * samples_per_unit());
     for (uint32_t g : units)
@@ -297,6 +295,13 @@ SweepResult run_sweep(const SweepOptions& options) {
     samples.vertex_points = vertex_points(mesh, normals, samples.vertex_scene->frame(), std::move(rings));
   }
   r.build_seconds = clock.seconds();
+  double lazy_build_seconds = -1;
+  if (samples.texels && !options.cache_configs.empty()) {
+    clock.restart();
+    LightmapStats lazy_stats;
+    samples.lazy_lightmap = build_lightmap_samples(mesh, normals, options.lightmap, lazy_stats, true);
+    lazy_build_seconds = clock.seconds();
+  }
   const TracedScene& scene = samples.scene();
   const SamplePoints& points = samples.points();
   r.points = points.size();
@@ -387,8 +392,8 @@ SweepResult run_sweep(const SweepOptions& options) {
                          "): its own noise inflates the measured RMSE of the best runs");
 
   std::vector<float> scored(r.subset.size());
-  auto score = [&](std::vector<float> values, SweepRun& run) {
-    std::vector<float> units = samples.unit_values(std::move(values));
+  auto score = [&](std::vector<float> values, SweepRun& run, const LightmapSamples* of) {
+    std::vector<float> units = samples.unit_values(std::move(values), of);
     for (size_t i = 0; i < r.subset.size(); ++i) scored[i] = units[r.subset[i]];
     run.metrics = compute_error_metrics(r.reference, scored, {}, options.metrics);
     if (run.metrics.count > 0)  // a vertex, or an image texel as `aobox compare` gives it
@@ -397,7 +402,8 @@ SweepResult run_sweep(const SweepOptions& options) {
     if (run.label == options.heatmap_run) r.heatmap_values = scored;
   };
   // Bakes `repeats` times (deterministic output), keeps the fastest.
-  auto timed = [&](SweepRun& run, const std::function<std::vector<float>()>& bake) {
+  auto timed = [&](SweepRun& run, const std::function<std::vector<float>()>& bake,
+                   const LightmapSamples* of = nullptr) {
     std::vector<float> values;
     run.bake_seconds = std::numeric_limits<double>::infinity();
     for (int i = 0; i < options.repeats; ++i) {
@@ -411,7 +417,7 @@ SweepResult run_sweep(const SweepOptions& options) {
         run.bake_cpu_seconds = cpu;
       }
     }
-    score(std::move(values), run);
+    score(std::move(values), run, of);
     log(fmt::format("{} {}: bake {:.3f} s, RMSE {:.5f}", run.method, run.label, run.bake_seconds, run.metrics.rmse));
   };
 
@@ -448,11 +454,23 @@ SweepResult run_sweep(const SweepOptions& options) {
     run.cache.max_distance = max_distance;
     ProgressCallback progress = labelled(options.progress, "cache " + run.label);
     CacheStats stats;
-    timed(run, [&] {
-      stats = {};
-      return samples.texels ? bake_lightmap_cache(samples.lightmap, run.cache, progress, &stats)
-                            : bake_cache(scene, points, run.cache, progress, &stats);
-    });
+    if (samples.texels) {
+      LightmapSamples& lazy = samples.lazy_lightmap;
+      run.build_seconds = lazy_build_seconds;
+      timed(
+          run,
+          [&] {
+            stats = {};
+            std::fill(lazy.inside.begin(), lazy.inside.end(), uint8_t(0));  // each bake tests afresh
+            return bake_lightmap_cache(lazy, run.cache, progress, &stats);
+          },
+          &lazy);
+    } else {
+      timed(run, [&] {
+        stats = {};
+        return bake_cache(scene, points, run.cache, progress, &stats);
+      });
+    }
     run.rays_traced = stats.rays_total();
     run.method_stats = stats.as_map();
     double n = std::max<double>(1.0, double(points.size()));

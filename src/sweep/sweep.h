@@ -111,6 +111,10 @@ struct SweepRun {
   uint64_t rays_traced = 0;                    // over every point
   ErrorMetrics metrics;                        // on the subset; max_abs_index is a vertex, or an image texel (y * N + x)
   std::map<std::string, double> method_stats;  // CacheStats::as_map() for cache runs
+  // This run's own build phase when it differs from the sweep's: a cache
+  // lightmap run builds its texels without the inside test, which its bake
+  // runs on the texels it computes (as `aobox bake --method cache` does). < 0: the sweep's.
+  double build_seconds = -1;
 };
 
 struct SweepResult {
@@ -134,7 +138,10 @@ struct SweepResult {
 
   double load_seconds = 0, subdivide_seconds = 0, build_seconds = 0;
   double prepare_seconds() const { return load_seconds + subdivide_seconds + build_seconds; }
-  double whole_seconds(const SweepRun& run) const { return prepare_seconds() + run.bake_seconds; }
+  double whole_seconds(const SweepRun& run) const {
+    return run.build_seconds < 0 ? prepare_seconds() + run.bake_seconds
+                                 : load_seconds + subdivide_seconds + run.build_seconds + run.bake_seconds;
+  }
 
   // Lightmap sweeps only: the texel counts and the seconds of the layout,
   // texel and inside steps (part of load and build); the image texel
