@@ -25,6 +25,7 @@
 #include "core/parallel.h"
 #include "mesh/mesh_check.h"
 #include "mesh/mesh_io.h"
+#include "mesh/unit_frame.h"
 #include "points/sample_points.h"
 #include "reference/monte_carlo.h"
 #include "tracing/scene.h"
@@ -46,6 +47,7 @@ void load_and_bake(const std::string& path) {
   aobox::Mesh mesh;
   try {
     mesh = aobox::read_mesh(path);
+    aobox::to_unit_frame(mesh, path);  // as the CLI: refuses what cannot be represented
   } catch (const aobox::Error&) {
     return;  // refused with a message: the expected outcome for most inputs
   }

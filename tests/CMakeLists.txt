@@ -11,7 +11,8 @@ function(aobox_test name)
   target_compile_definitions(${name} PRIVATE
     AOBOX_BIN="$<TARGET_FILE:aobox>"
     AOBOX_MESHES="${CMAKE_SOURCE_DIR}/meshes"
-    AOBOX_SHARED_MESHES="${CMAKE_SOURCE_DIR}/../shared/meshes")
+    AOBOX_SHARED_MESHES="${CMAKE_SOURCE_DIR}/../shared/meshes"
+    AOBOX_SOURCE="${CMAKE_SOURCE_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
@@ -31,6 +32,8 @@ aobox_test(test_sweep nlohmann_json::nlohmann_json)
 add_dependencies(test_sweep aobox)
 aobox_test(test_stability)
 aobox_test(test_bad_input)
+aobox_test(test_contact_and_scale)
+target_compile_definitions(test_contact_and_scale PRIVATE AOBOX_FUZZ_CORPUS="${CMAKE_SOURCE_DIR}/fuzz/corpus")
 add_dependencies(test_bad_input aobox)
 aobox_test(test_lightmap OpenEXR::OpenEXR)
 target_include_directories(test_lightmap PRIVATE ${STB_INCLUDE_DIR})

@@ -17,6 +17,8 @@
 #include <cstring>
 #include <limits>
 #include <random>
+#include <sstream>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -285,6 +287,59 @@ TEST_F(BadInput, NonFiniteCoordinates) {
                  "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex nan 0 0\nvertex 0 1 0\n"
                  "endloop\nendfacet\nendsolid x\n",
                  "line 5: vertex coordinate 'nan' is not a finite number");
+}
+
+// Meshes the unit frame cannot represent (issue 17, mesh/unit_frame.h), by
+// every baking command; the fuzz finding of all vertices at one point among them.
+TEST_F(BadInput, UnrepresentableMeshes) {
+  const std::string one_point = slurp(std::string(AOBOX_SOURCE) + "/fuzz/corpus/regression_obj_one_point.obj");
+  expect_invalid("one_point.obj", one_point, "every vertex the faces use is at one point");
+  expect_invalid("one_point_1e30.obj", "v 1e30 -2 3\nv 1e30 -2 3\nv 1e30 -2 3\nf 1 2 3\n", "at one point");
+  // Coordinates whose extent overflows double cannot be read (the readers
+  // keep float): tests/test_contact_and_scale.cpp, Scale.UnrepresentableMeshesAreRefused.
+  expect_invalid("far_vertex.obj", kTriangleObj + "v 1e31 0 0\nf 1 2 3\n", "times the mesh's size from its faces");
+  std::string path = input("point.obj", one_point);
+  expect_clean_failure("bake " + path + " -o " + out_dir + "/o.ply --method cache -q", 3, path, "at one point", path);
+  expect_clean_failure("bake " + path + " -o " + out_dir + "/o.exr --texels 16 --unwrap -q", 3, path, "at one point",
+                       path);
+  expect_clean_failure("sweep " + path + " -o " + out_dir + "/s --quick -q", 3, path, "at one point", path);
+}
+
+// A cube at +-2.8e38 (its diagonal over FLT_MAX) with a triangle inside, as a
+// binary STL (the other fuzz finding): baked, the inside dark, no warning.
+TEST_F(BadInput, HugeCoordinatesBake) {
+  std::string path = std::string(AOBOX_SOURCE) + "/fuzz/corpus/regression_stl_near_flt_max.stl";
+  for (const char* method : {"mc", "cache"}) {
+    SCOPED_TRACE(method);
+    std::string out = out_dir + "/huge_" + method + ".ply";
+    CliRun r = run("bake " + path + " -o " + out + " --ascii -q --method " + method);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    // ascii PLY: x y z nx ny nz ao r g b per vertex; the inner triangle's
+    // vertices (|x| < 2e38) read 0, the cube's corners 1.
+    std::string ply = slurp(out);
+    size_t body = ply.find("end_header\n");
+    ASSERT_NE(body, std::string::npos);
+    size_t count_at = ply.find("element vertex ");
+    ASSERT_NE(count_at, std::string::npos);
+    const int vertices = std::atoi(ply.c_str() + count_at + 15);
+    std::istringstream in(ply.substr(body + 11));
+    int inner = 0, outer = 0;
+    for (int v = 0; v < vertices; ++v) {
+      double x, y, z, nx, ny, nz, ao;
+      int cr, cg, cb;
+      ASSERT_TRUE(in >> x >> y >> z >> nx >> ny >> nz >> ao >> cr >> cg >> cb) << ply.substr(0, 2000);
+      if (std::fabs(x) < 2e38) {
+        EXPECT_EQ(ao, 0.0) << "inner vertex " << v;
+        ++inner;
+      } else {
+        EXPECT_GT(ao, 0.98) << "corner " << v;
+        EXPECT_NEAR(std::fabs(x) / 2.8e38, 1.0, 1e-6) << "positions are written as read";
+        ++outer;
+      }
+    }
+    EXPECT_GE(inner, 3);
+    EXPECT_GE(outer, 8);
+  }
 }
 
 TEST_F(BadInput, FacesWithFewerThanThreeVertices) {

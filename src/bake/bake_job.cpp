@@ -58,8 +58,11 @@ std::string warning_summary(const MeshCheck& c) {
 std::vector<float> bake_points(const BakeJob& job, const TracedScene& scene, const SamplePoints& points,
                                BakeSummary& summary, CacheInspection* inspection) {
   MonteCarloOptions mc = job.monte_carlo;
-  summary.max_distance = job.distance.resolve(summary.check.bounds.diagonal());
-  mc.max_distance = float(summary.max_distance);
+  const double unit_distance = job.distance.fraction_of_diagonal
+                                   ? job.distance.resolve(summary.check.bounds.diagonal())
+                                   : summary.unit.to_unit(job.distance.value);
+  summary.max_distance = summary.unit.to_file(unit_distance);
+  mc.max_distance = float(unit_distance);
   if (points.size() == 0) return {};
   if (job.method == BakeMethod::cache) {
     CacheOptions cache = job.cache;
@@ -105,6 +108,7 @@ BakeSummary run_bake(const BakeJob& job) {
 
   Stopwatch clock;
   Mesh mesh = read_mesh(job.input);
+  summary.unit = to_unit_frame(mesh, job.input);
   if (job.subdivision.levels > 0) {
     Stopwatch subdivide_clock;
     mesh = subdivide(mesh, job.subdivision, &summary.subdivision, job.input);
@@ -139,6 +143,8 @@ BakeSummary run_bake(const BakeJob& job) {
                                      " cell-rays=" + std::to_string(job.cache.buffer_cell_rays)
                                : " rays=" + std::to_string(mc.rays)) +
                           " seed=" + std::to_string(mc.seed);
+  summary.unit.restore(mesh);
+  summary.check.bounds = summary.unit.to_file(summary.check.bounds);
   write_baked_mesh(job.output, mesh, normals, accessibility, write_options);
   if (!job.cache_view_path.empty()) {
     // Where each value came from, as lightmapper's debug view shows where it

@@ -11,6 +11,7 @@
 #include "bake/lightmap_bake.h"
 #include "core/progress.h"
 #include "mesh/mesh_check.h"
+#include "mesh/unit_frame.h"
 #include "cache/ambient_cache.h"
 #include "reference/monte_carlo.h"
 #include "subdivision/subdivision.h"
@@ -56,6 +57,9 @@ struct BakeSummary {
   PhaseTimes seconds;
   uint64_t rays_traced = 0;
   double max_distance = INFINITY;   // world units
+  // The frame the bake traced in (mesh/unit_frame.h); check.bounds are in it
+  // during the bake and in file units in the finished summary.
+  UnitFrame unit;
   int threads = 0;
   std::map<std::string, double> method_stats;  // method-specific counters
   SubdivisionStats subdivision;                // per level; empty levels when off

@@ -143,6 +143,7 @@ BakeSummary run_lightmap_bake(const BakeJob& job) {
 
   Stopwatch clock;
   Mesh mesh = read_mesh(job.input);
+  summary.unit = to_unit_frame(mesh, job.input);
   if (job.subdivision.levels > 0) {
     Stopwatch subdivide_clock;
     mesh = subdivide(mesh, job.subdivision, &summary.subdivision, job.input);
@@ -192,6 +193,8 @@ BakeSummary run_lightmap_bake(const BakeJob& job) {
       {"aoboxPadding", lo.padding == kPaddingAll ? "inf" : std::to_string(lo.padding)},
       {"aoboxUnwrap", lo.unwrap ? unwrapped : std::string("no")},
       {"aoboxValue", "accessibility, 1 = open, 0 = occluded; linear"}};
+  summary.unit.restore(mesh);
+  summary.check.bounds = summary.unit.to_file(summary.check.bounds);
   write_lightmap(job.output, map, wo);
   if (!unwrapped.empty()) {
     MeshWriteOptions mo;

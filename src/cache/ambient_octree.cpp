@@ -51,9 +51,9 @@ AmbientOctree::AmbientOctree(const SamplePoints& points, const TriangleBvh& bvh,
   parallel_for(active.size(), 4096, [&](size_t b, size_t e) {
     for (size_t i = b; i < e; ++i) {
       Vec3f q = (points.position[active[i]] - root_lo_) * to_lattice;
-      uint32_t x = uint32_t(std::clamp(q.x, 0.0f, float(kLattice - 1)));
-      uint32_t y = uint32_t(std::clamp(q.y, 0.0f, float(kLattice - 1)));
-      uint32_t z = uint32_t(std::clamp(q.z, 0.0f, float(kLattice - 1)));
+      uint32_t x = uint32_t(std::fmin(std::fmax(q.x, 0.0f), float(kLattice - 1)));  // NaN -> 0
+      uint32_t y = uint32_t(std::fmin(std::fmax(q.y, 0.0f), float(kLattice - 1)));  // NaN -> 0
+      uint32_t z = uint32_t(std::fmin(std::fmax(q.z, 0.0f), float(kLattice - 1)));  // NaN -> 0
       keyed[i] = {morton3(x, y, z), active[i]};
     }
   });

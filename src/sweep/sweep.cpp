@@ -16,6 +16,7 @@
 #include "core/timer.h"
 #include "mesh/mesh_check.h"
 #include "mesh/mesh_io.h"
+#include "mesh/unit_frame.h"
 #include "points/sample_points.h"
 #include "reference/monte_carlo.h"
 #include "sweep/reference_cache.h"
@@ -302,6 +303,7 @@ SweepResult run_sweep(const SweepOptions& options) {
   // Load (and subdivide) once, build once.
   Stopwatch clock;
   Mesh mesh = read_mesh(options.mesh_path);
+  const UnitFrame unit = to_unit_frame(mesh, options.mesh_path);
   if (options.subdivision.levels > 0) {
     Stopwatch subdivide_clock;
     mesh = subdivide(mesh, options.subdivision, nullptr, options.mesh_path);
@@ -318,8 +320,10 @@ SweepResult run_sweep(const SweepOptions& options) {
   r.vertices = check.vertices;
   r.faces = check.faces;
   r.triangles = check.triangles;
-  r.diagonal = check.bounds.diagonal();
-  r.max_distance = options.distance.resolve(r.diagonal);
+  r.diagonal = unit.to_file(check.bounds.diagonal());
+  const double unit_distance = options.distance.fraction_of_diagonal ? options.distance.resolve(check.bounds.diagonal())
+                                                                     : unit.to_unit(options.distance.value);
+  r.max_distance = unit.to_file(unit_distance);
 
   clock.restart();
   if (samples.texels) {
@@ -334,7 +338,7 @@ SweepResult run_sweep(const SweepOptions& options) {
   const SamplePoints& points = samples.points();
   r.points = points.size();
   r.units = samples.units();
-  const float max_distance = float(r.max_distance);
+  const float max_distance = float(unit_distance);
   if (samples.texels)
     log(fmt::format("{}: {} samples of {} covered texels ({} inside geometry, not baked), {} triangles; load {:.3f} "
                     "s, subdivide {:.3f} s, build {:.3f} s (texels {:.3f} s, inside test {:.3f} s)",

@@ -44,6 +44,10 @@ class TracedScene : public RayQuery {
   const std::vector<Vec3f>& local_positions() const;
   const std::vector<std::array<uint32_t, 3>>& triangles() const;
   void set_trace_mode(TraceMode mode);
+  // The contact rule (tracing/ray_offset.h, lift_off_contacts): rays with
+  // t_near = 0 start lifted off the surfaces their origin lies on. On by
+  // default; off only to measure what it changes. Not while tracing.
+  void set_contact_rule(bool on);
 
   void occluded(const Ray* rays, size_t count, uint8_t* occluded) const override;
   void intersect(const Ray* rays, size_t count, float* t_hit, uint32_t* triangle = nullptr) const override;

@@ -4,11 +4,13 @@
 #include <xmmintrin.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cstring>
 #include <string>
 #include <utility>
 
 #include "core/error.h"
+#include "tracing/ray_offset.h"
 #include "tracing/scene.h"
 
 namespace aobox {
@@ -28,10 +30,10 @@ void init_context(RTCIntersectContext& context, bool coherent) {
   context.flags = coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
 }
 
-void to_rtc(const Ray& r, RTCRay& out) {
-  out.org_x = r.origin.x;
-  out.org_y = r.origin.y;
-  out.org_z = r.origin.z;
+void to_rtc(const Ray& r, const Vec3f& origin, RTCRay& out) {
+  out.org_x = origin.x;
+  out.org_y = origin.y;
+  out.org_z = origin.z;
   out.tnear = r.t_near;
   out.dir_x = r.direction.x;
   out.dir_y = r.direction.y;
@@ -43,14 +45,16 @@ void to_rtc(const Ray& r, RTCRay& out) {
   out.flags = 0;
 }
 
-template <typename Packet>
-int fill_packet(const Ray* rays, size_t n, Packet& p, int* valid) {
+// origin(ray) gives the origin to trace from (TracedScene::Impl::contact_origin).
+template <typename Packet, typename Origin>
+int fill_packet(const Ray* rays, size_t n, Packet& p, int* valid, Origin&& origin) {
   for (size_t i = 0; i < kPacket; ++i) {
     if (i < n) {
       const Ray& r = rays[i];
-      p.org_x[i] = r.origin.x;
-      p.org_y[i] = r.origin.y;
-      p.org_z[i] = r.origin.z;
+      const Vec3f o = origin(r);
+      p.org_x[i] = o.x;
+      p.org_y[i] = o.y;
+      p.org_z[i] = o.z;
       p.tnear[i] = r.t_near;
       p.dir_x[i] = r.direction.x;
       p.dir_y[i] = r.direction.y;
@@ -72,14 +76,14 @@ int fill_packet(const Ray* rays, size_t n, Packet& p, int* valid) {
 // hint, then calls emit(index, packet, lane) for every ray in order: the ray
 // rays[index] is lane `lane` of `packet`, whose hit.geomID is
 // RTC_INVALID_GEOMETRY_ID when it hit nothing.
-template <typename Emit>
-void intersect_packets(RTCScene scene, const Ray* rays, size_t count, Emit&& emit) {
+template <typename Origin, typename Emit>
+void intersect_packets(RTCScene scene, const Ray* rays, size_t count, Origin&& origin, Emit&& emit) {
   RTCIntersectContext context;
   init_context(context, true);
   alignas(64) RTCRayHit16 packet;
   alignas(64) int valid[kPacket];
   for (size_t begin = 0; begin < count; begin += kPacket) {
-    int n = fill_packet(rays + begin, count - begin, packet.ray, valid);
+    int n = fill_packet(rays + begin, count - begin, packet.ray, valid, origin);
     for (size_t i = 0; i < kPacket; ++i) {
       packet.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
       packet.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
@@ -115,6 +119,57 @@ bool point_query_callback(RTCPointQueryFunctionArguments* args) {
   return false;
 }
 
+// Distance from p to the triangle abc (Ericson, Real-Time Collision
+// Detection, 5.1.5), in double.
+double distance_to_triangle(const Vec3d& p, const Vec3d& a, const Vec3d& b, const Vec3d& c) {
+  Vec3d ab = b - a, ac = c - a, ap = p - a;
+  double d1 = dot(ab, ap), d2 = dot(ac, ap);
+  if (d1 <= 0 && d2 <= 0) return length(ap);
+  Vec3d bp = p - b;
+  double d3 = dot(ab, bp), d4 = dot(ac, bp);
+  if (d3 >= 0 && d4 <= d3) return length(bp);
+  double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return length(p - (a + ab * (d1 / (d1 - d3))));
+  Vec3d cp = p - c;
+  double d5 = dot(ab, cp), d6 = dot(ac, cp);
+  if (d6 >= 0 && d5 <= d6) return length(cp);
+  double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return length(p - (a + ac * (d2 / (d2 - d6))));
+  double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
+    return length(p - (b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)))));
+  double denom = 1.0 / (va + vb + vc);
+  return length(p - (a + ab * (vb * denom) + ac * (vc * denom)));
+}
+
+// The contact triangles of one origin, gathered by an Embree point query.
+struct ContactSearch {
+  const std::vector<Vec3f>* positions;
+  const std::vector<std::array<uint32_t, 3>>* triangles;
+  Vec3d origin;
+  double tolerance;
+  static constexpr size_t kMax = 8;
+  ContactPlane planes[kMax];
+  size_t count = 0;
+};
+
+bool contact_callback(RTCPointQueryFunctionArguments* args) {
+  auto* s = static_cast<ContactSearch*>(args->userPtr);
+  const auto& t = (*s->triangles)[args->primID];
+  Vec3d a((*s->positions)[t[0]]), b((*s->positions)[t[1]]), c((*s->positions)[t[2]]);
+  Vec3d n = cross(b - a, c - a);
+  double len = length(n);
+  if (!(len > 0) || !std::isfinite(len)) return false;  // degenerate: no side
+  if (distance_to_triangle(s->origin, a, b, c) > s->tolerance) return false;
+  n = n * (1.0 / len);
+  for (size_t i = 0; i < s->count; ++i)
+    if (dot(s->planes[i].normal, n) > 1.0 - 1e-12 && std::fabs(dot(s->origin - s->planes[i].point, n) -
+                                                                  dot(s->origin - a, n)) <= 1e-3 * s->tolerance)
+      return false;  // the same plane again (a neighbouring triangle)
+  if (s->count < ContactSearch::kMax) s->planes[s->count++] = {a, n};
+  return false;
+}
+
 }  // namespace
 
 struct TracedScene::Impl {
@@ -125,6 +180,8 @@ struct TracedScene::Impl {
   std::vector<Vec3f> positions;  // local frame
   std::vector<float> padded_vertices;
   std::vector<std::array<uint32_t, 3>> triangles;
+  uint64_t id = 0;  // tells scenes (and rule changes) apart in the per-thread contact cache
+  bool contact_rule = true;
   // The fastest of the three on AO rays, at 1 and all threads (bench/aobox_bench, docs/performance.md).
   TraceMode mode = TraceMode::stream;
 
@@ -132,7 +189,46 @@ struct TracedScene::Impl {
     if (scene) rtcReleaseScene(scene);
     if (device) rtcReleaseDevice(device);
   }
+
+  // The origin a ray is traced from: its own, lifted off the surfaces it
+  // lies on (the contact rule, tracing/ray_offset.h). Only rays with
+  // t_near = 0, those that start at an offset origin; a ray with t_near > 0
+  // (a point without a normal) already ignores everything within t_near.
+  // Consecutive rays share their origin (a point's rays), so the last
+  // answer is kept per thread.
+  Vec3f contact_origin(const Ray& r) const {
+    if (r.t_near != 0.0f || !contact_rule) return r.origin;
+    struct Last {
+      uint64_t scene = 0;
+      Vec3f in, out;
+    };
+    thread_local Last last;
+    if (last.scene == id && last.in == r.origin) return last.out;
+    ContactSearch s;
+    s.positions = &positions;
+    s.triangles = &triangles;
+    s.origin = Vec3d(r.origin);
+    const float tolerance = contact_tolerance(r.origin, frame.radius);
+    s.tolerance = double(tolerance);
+    RTCPointQuery query;
+    query.x = r.origin.x;
+    query.y = r.origin.y;
+    query.z = r.origin.z;
+    query.time = 0.0f;
+    query.radius = tolerance;
+    RTCPointQueryContext context;
+    rtcInitPointQueryContext(&context);
+    rtcPointQuery(scene, &query, &context, contact_callback, &s);
+    Vec3f out = r.origin;
+    if (s.count) out = Vec3f(lift_off_contacts(s.origin, s.planes, s.count, s.tolerance));
+    last = {id, r.origin, out};
+    return out;
+  }
 };
+
+namespace {
+std::atomic<uint64_t> next_scene_id{1};
+}  // namespace
 
 TracedScene::TracedScene() : impl_(std::make_unique<Impl>()) {}
 TracedScene::~TracedScene() = default;
@@ -145,6 +241,7 @@ void enable_fast_float_mode() {
 std::unique_ptr<TracedScene> TracedScene::build(const Mesh& mesh, Triangulation triangulation) {
   std::unique_ptr<TracedScene> ts(new TracedScene());
   Impl& im = *ts->impl_;
+  im.id = next_scene_id++;
   // The frame fits the vertices the triangles use. A vertex no triangle uses
   // (a stray point of a scan, 1e6 away) would otherwise move the local origin
   // and grow the radius, and with it the ray offset, until the geometry lost
@@ -191,6 +288,10 @@ const SceneFrame& TracedScene::frame() const { return impl_->frame; }
 const std::vector<Vec3f>& TracedScene::local_positions() const { return impl_->positions; }
 const std::vector<std::array<uint32_t, 3>>& TracedScene::triangles() const { return impl_->triangles; }
 void TracedScene::set_trace_mode(TraceMode mode) { impl_->mode = mode; }
+void TracedScene::set_contact_rule(bool on) {
+  impl_->contact_rule = on;
+  impl_->id = next_scene_id++;
+}
 
 void TracedScene::occluded(const Ray* rays, size_t count, uint8_t* occluded) const {
   RTCIntersectContext context;
@@ -199,7 +300,7 @@ void TracedScene::occluded(const Ray* rays, size_t count, uint8_t* occluded) con
       init_context(context, false);
       for (size_t i = 0; i < count; ++i) {
         RTCRay r;
-        to_rtc(rays[i], r);
+        to_rtc(rays[i], impl_->contact_origin(rays[i]), r);
         rtcOccluded1(impl_->scene, &context, &r);
         occluded[i] = r.tfar < 0.0f;
       }
@@ -213,7 +314,7 @@ void TracedScene::occluded(const Ray* rays, size_t count, uint8_t* occluded) con
       RTCRay batch[kStream];
       for (size_t begin = 0; begin < count; begin += kStream) {
         size_t n = std::min(kStream, count - begin);
-        for (size_t i = 0; i < n; ++i) to_rtc(rays[begin + i], batch[i]);
+        for (size_t i = 0; i < n; ++i) to_rtc(rays[begin + i], impl_->contact_origin(rays[begin + i]), batch[i]);
         rtcOccluded1M(impl_->scene, &context, batch, unsigned(n), sizeof(RTCRay));
         for (size_t i = 0; i < n; ++i) occluded[begin + i] = batch[i].tfar < 0.0f;
       }
@@ -226,7 +327,8 @@ void TracedScene::occluded(const Ray* rays, size_t count, uint8_t* occluded) con
       alignas(64) RTCRay16 packet;
       alignas(64) int valid[kPacket];
       for (size_t begin = 0; begin < count; begin += kPacket) {
-        int n = fill_packet(rays + begin, count - begin, packet, valid);
+        int n = fill_packet(rays + begin, count - begin, packet, valid,
+                            [&](const Ray& r) { return impl_->contact_origin(r); });
         rtcOccluded16(valid, impl_->scene, &context, &packet);
         for (int i = 0; i < n; ++i) occluded[begin + size_t(i)] = packet.tfar[i] < 0.0f;
       }
@@ -236,7 +338,9 @@ void TracedScene::occluded(const Ray* rays, size_t count, uint8_t* occluded) con
 }
 
 void TracedScene::intersect(const Ray* rays, size_t count, float* t_hit, uint32_t* triangle) const {
-  intersect_packets(impl_->scene, rays, count, [&](size_t k, const RTCRayHit16& packet, int i) {
+  intersect_packets(
+      impl_->scene, rays, count, [&](const Ray& r) { return impl_->contact_origin(r); },
+      [&](size_t k, const RTCRayHit16& packet, int i) {
     bool hit = packet.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
     t_hit[k] = hit ? packet.ray.tfar[i] : INFINITY;
     if (triangle) triangle[k] = hit ? packet.hit.primID[i] : UINT32_MAX;
@@ -244,7 +348,10 @@ void TracedScene::intersect(const Ray* rays, size_t count, float* t_hit, uint32_
 }
 
 void TracedScene::intersect_hits(const Ray* rays, size_t count, RayHit* hits) const {
-  intersect_packets(impl_->scene, rays, count, [&](size_t k, const RTCRayHit16& packet, int i) {
+  // Primary rays of previews start off the surfaces: no contact rule.
+  intersect_packets(
+      impl_->scene, rays, count, [](const Ray& r) { return r.origin; },
+      [&](size_t k, const RTCRayHit16& packet, int i) {
     RayHit& h = hits[k];
     h = RayHit();
     if (packet.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) return;
