@@ -11,6 +11,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "mesh/mesh_io.h"
 #include "output/mesh_writer.h"
 #include "cli_support.h"
 #include "scenes.h"
@@ -273,4 +274,40 @@ TEST_F(Cli, CacheViewColoursEveryVertexBySource) {
   EXPECT_EQ(mc.exit_code, 1) << mc.err;
   expect_no_output(dir + "/b.ply");
   expect_no_output(dir + "/v2.ply");
+}
+
+// Issue 17: the bunny in units 1e30 times smaller or larger, with --distance
+// in its own world units, bakes as the bunny (the unit frame scales the mesh
+// and the distance alike); the report keeps the file's units; the output keeps
+// the file's positions.
+TEST_F(Cli, ExtremeScalesBakeAsUnitScale) {
+  const aobox::Mesh bunny = aobox::read_mesh(std::string(AOBOX_MESHES) + "/bunny.obj");
+  for (const char* method : {"mc", "cache"}) {
+    std::vector<float> unit;
+    for (double scale : {1.0, 1e-30, 1e30}) {
+      SCOPED_TRACE(std::string(method) + " x" + std::to_string(scale));
+      std::string in = dir + "/bunny_scaled.obj", out = dir + "/bunny_scaled.ply", report = dir + "/r.json";
+      aobox::test::write_obj(in, aobox::test::transformed(bunny, scale, {0, 0, 0}));
+      char distance[64];
+      std::snprintf(distance, sizeof distance, "%.17g", 0.02 * scale);
+      CliRun r = run("bake " + in + " -o " + out + " --rays 64 -q --method " + method + " --distance " + distance +
+                     " --report " + report);
+      ASSERT_EQ(r.exit_code, 0) << r.err;
+      ReadBack b = read_back_ply(out);
+      ASSERT_EQ(b.ao.size(), bunny.vertex_count());
+      auto p = b.mesh.point(b.mesh.vertex_handle(7));
+      EXPECT_NEAR(double(p[0]) / (bunny.positions[7].x * scale), 1.0, 1e-6) << "output positions in file units";
+      std::string json = slurp(report);
+      size_t at = json.find("\"max_distance_world\": ");
+      ASSERT_NE(at, std::string::npos) << json;
+      EXPECT_NEAR(std::strtod(json.c_str() + at + 22, nullptr) / (0.02 * scale), 1.0, 1e-9) << json.substr(at, 60);
+      if (scale == 1.0) {
+        unit = b.ao;
+        continue;
+      }
+      double sum2 = 0;
+      for (size_t i = 0; i < unit.size(); ++i) sum2 += (b.ao[i] - unit[i]) * (b.ao[i] - unit[i]);
+      EXPECT_LT(std::sqrt(sum2 / double(unit.size())), 0.005);
+    }
+  }
 }
