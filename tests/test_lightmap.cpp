@@ -210,13 +210,13 @@ TEST(Lightmap, SupersampleAndFaceNormals) {
 }
 
 // The cache's texel gather (cache/texel_gather.h): a large flat chart with a
-// box standing on it, whose shadow is a smooth gradient within D, is mostly
+// box just above it, whose shadow is a smooth gradient within D, is mostly
 // interpolated, and within 0.02 RMSE of a 1024-ray Monte Carlo bake.
 TEST(Lightmap, CacheInterpolatesMostOfALargeFlatChart) {
   const int R = 128;
   Mesh m = test::uv_plane(8);
   for (Vec3d& p : m.positions) p = p * 2.0;
-  Mesh cube = test::box({0.8, 0.8, 0.0}, {1.2, 1.2, 0.4});
+  Mesh cube = test::box({0.8, 0.8, 0.05}, {1.2, 1.2, 0.45});  // floating: a shadow without a contact
   uint32_t base = uint32_t(m.vertex_count());
   m.positions.insert(m.positions.end(), cube.positions.begin(), cube.positions.end());
   for (size_t f = 0; f < cube.face_count(); ++f) {

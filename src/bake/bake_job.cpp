@@ -55,14 +55,18 @@ std::string warning_summary(const MeshCheck& c) {
   return s;
 }
 
-std::vector<float> bake_points(const BakeJob& job, const TracedScene& scene, const SamplePoints& points,
-                               BakeSummary& summary, CacheInspection* inspection) {
-  MonteCarloOptions mc = job.monte_carlo;
+double resolve_max_distance(const BakeJob& job, BakeSummary& summary) {
   const double unit_distance = job.distance.fraction_of_diagonal
                                    ? job.distance.resolve(summary.check.bounds.diagonal())
                                    : summary.unit.to_unit(job.distance.value);
   summary.max_distance = summary.unit.to_file(unit_distance);
-  mc.max_distance = float(unit_distance);
+  return unit_distance;
+}
+
+std::vector<float> bake_points(const BakeJob& job, const TracedScene& scene, const SamplePoints& points,
+                               BakeSummary& summary, CacheInspection* inspection) {
+  MonteCarloOptions mc = job.monte_carlo;
+  mc.max_distance = float(resolve_max_distance(job, summary));
   if (points.size() == 0) return {};
   if (job.method == BakeMethod::cache) {
     CacheOptions cache = job.cache;

@@ -68,6 +68,10 @@ struct BakeSummary {
   LightmapStats lightmap;                      // lightmap bakes only
 };
 
+// The job's maximum distance in the unit frame's units (what the bakers
+// take); sets summary.max_distance in the file's units.
+double resolve_max_distance(const BakeJob& job, BakeSummary& summary);
+
 // The bake phase shared by vertex and lightmap bakes: runs the job's method
 // over `points`, filling rays_traced, max_distance and method_stats.
 class TracedScene;

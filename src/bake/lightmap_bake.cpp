@@ -232,8 +232,7 @@ BakeSummary run_lightmap_bake(const BakeJob& job) {
   if (job.method == BakeMethod::cache) {
     CacheOptions cache = job.cache;
     cache.seed = job.monte_carlo.seed;
-    summary.max_distance = job.distance.resolve(summary.check.bounds.diagonal());
-    cache.max_distance = float(summary.max_distance);
+    cache.max_distance = float(resolve_max_distance(job, summary));
     accessibility = bake_lightmap_cache(samples, cache, job.progress, &summary.cache_stats);
     summary.rays_traced = summary.cache_stats.rays_total();
     summary.method_stats = summary.cache_stats.as_map();
