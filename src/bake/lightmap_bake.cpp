@@ -7,6 +7,7 @@
 #include "bake/bake_job.h"
 #include "core/error.h"
 #include "core/parallel.h"
+#include "core/path.h"
 #include "core/timer.h"
 #include "mesh/mesh_io.h"
 #include "output/atomic_file.h"
@@ -16,12 +17,8 @@
 namespace aobox {
 
 std::string unwrapped_mesh_path(const std::string& lightmap_path) {
-  size_t slash = lightmap_path.find_last_of('/');
-  size_t dot = lightmap_path.find_last_of('.');
-  std::string stem = (dot == std::string::npos || (slash != std::string::npos && dot < slash))
-                         ? lightmap_path
-                         : lightmap_path.substr(0, dot);
-  return stem + "_unwrapped.obj";
+  PathParts parts = split_path(lightmap_path);
+  return parts.folder + parts.stem + "_unwrapped.obj";
 }
 
 std::string lightmap_warning_summary(const LightmapStats& s) {

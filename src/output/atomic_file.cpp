@@ -11,28 +11,16 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/path.h"
 
 namespace aobox {
-
-namespace {
-std::string folder_of(const std::string& path) {
-  size_t slash = path.find_last_of('/');
-  if (slash == std::string::npos) return ".";
-  if (slash == 0) return "/";
-  return path.substr(0, slash);
-}
-std::string name_of(const std::string& path) {
-  size_t slash = path.find_last_of('/');
-  return slash == std::string::npos ? path : path.substr(slash + 1);
-}
-}  // namespace
 
 void ensure_writable_target(const std::string& path) {
   if (path.empty()) throw Error(ErrorCode::usage, "output path is empty");
   struct stat st {};
   if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode))
     throw file_error(ErrorCode::io, path, "is a directory; give an output file name");
-  std::string folder = folder_of(path);
+  std::string folder = split_path(path).folder_or_dot();
   if (::stat(folder.c_str(), &st) != 0 || !S_ISDIR(st.st_mode))
     throw file_error(ErrorCode::io, path, "cannot be written: folder '" + folder + "' does not exist");
   if (::access(folder.c_str(), W_OK) != 0)
@@ -48,7 +36,8 @@ void ensure_not_same_file(const std::string& input, const std::string& output) {
 
 AtomicOutputFile::AtomicOutputFile(const std::string& target) : target_(target) {
   ensure_writable_target(target);
-  std::string pattern = folder_of(target) + "/." + name_of(target) + ".tmp-XXXXXX";
+  PathParts parts = split_path(target);
+  std::string pattern = parts.folder_or_dot() + "/." + parts.name() + ".tmp-XXXXXX";
   std::vector<char> buf(pattern.begin(), pattern.end());
   buf.push_back('\0');
   int fd = ::mkstemp(buf.data());

@@ -13,6 +13,7 @@
 #include "cache/cache_option_table.h"
 #include "core/error.h"
 #include "core/parallel.h"
+#include "core/path.h"
 #include "core/sampling.h"
 #include "core/timer.h"
 #include "mesh/mesh_check.h"
@@ -43,13 +44,12 @@ std::string hex16(uint64_t v) {
   return buf;
 }
 
-std::string stem_of(const std::string& path) {
-  size_t slash = path.find_last_of('/');
-  std::string name = slash == std::string::npos ? path : path.substr(slash + 1);
-  size_t dot = name.find_last_of('.');
-  if (dot != std::string::npos && dot > 0) name.resize(dot);
+// The mesh's stem with every character but letters, digits, '-' and '_'
+// replaced by '_', for a file name in the reference cache.
+std::string safe_stem(const std::string& path) {
   std::string safe;
-  for (char c : name) safe += (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_') ? c : '_';
+  for (char c : split_path(path).stem)
+    safe += (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_') ? c : '_';
   return safe.empty() ? "mesh" : safe;
 }
 
@@ -320,7 +320,7 @@ SweepResult run_sweep(const SweepOptions& options) {
     } else {
       description = reference_key_description(options, hash_file_content(options.mesh_path));
       r.reference_key = hex16(hash_text(description));
-      r.reference_path = folder + "/reference-" + stem_of(options.mesh_path) + "-" + r.reference_key + ".bin";
+      r.reference_path = folder + "/reference-" + safe_stem(options.mesh_path) + "-" + r.reference_key + ".bin";
       CachedReference cached;
       std::string problem;
       if (read_cached_reference(r.reference_path, description, r.units, cached, &problem)) {

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <map>
 
+#include "core/path.h"
 #include "sweep/sweep_report.h"
 
 namespace aobox {
@@ -152,8 +153,7 @@ std::string sweep_svg(const SweepResult& r) {
       "font-family=\"DejaVu Sans, Helvetica, Arial, sans-serif\" font-size=\"12\">\n",
       width, height);
   svg += fmt::format("<rect x=\"0\" y=\"0\" width=\"{:.0f}\" height=\"{:.0f}\" fill=\"#ffffff\"/>\n", width, height);
-  std::string name =
-      r.mesh_path.substr(r.mesh_path.find_last_of('/') == std::string::npos ? 0 : r.mesh_path.find_last_of('/') + 1);
+  std::string name = split_path(r.mesh_path).name();
   svg += fmt::format(
       "<text x=\"{:.0f}\" y=\"22\" text-anchor=\"middle\" font-size=\"15\" font-weight=\"bold\">{}: error against "
       "time</text>\n",

@@ -14,6 +14,7 @@
 #include "cache/cache_option_table.h"
 #include "commands.h"
 #include "core/error.h"
+#include "core/path.h"
 #include "mesh/mesh_io.h"
 #include "output/atomic_file.h"
 #include "output/heatmap_image.h"
@@ -24,13 +25,7 @@ namespace aobox::cli {
 
 namespace {
 // "meshes/bunny.obj" -> "bunny_sweep" (in the current folder).
-std::string default_prefix(const std::string& mesh) {
-  size_t slash = mesh.find_last_of('/');
-  std::string name = slash == std::string::npos ? mesh : mesh.substr(slash + 1);
-  size_t dot = name.find_last_of('.');
-  if (dot != std::string::npos && dot > 0) name.resize(dot);
-  return name + "_sweep";
-}
+std::string default_prefix(const std::string& mesh) { return split_path(mesh).stem + "_sweep"; }
 // The heatmap run's error on the scored texels (sweep --heatmap).
 RgbImage sweep_heatmap(const SweepResult& r, double scale) {
   const int n = r.options.lightmap.texels;
