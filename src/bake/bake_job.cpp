@@ -4,6 +4,7 @@
 #include <cerrno>
 #include <cstdlib>
 
+#include "bake/prepare_input.h"
 #include "core/error.h"
 #include "core/parallel.h"
 #include "core/timer.h"
@@ -104,27 +105,19 @@ BakeSummary run_bake(const BakeJob& job) {
   BakeSummary summary;
   summary.threads = limit.threads();
 
+  PreparedInput in = prepare_input({job.input, job.subdivision, {}});
+  const Mesh& mesh = in.mesh;
+  const std::vector<Vec3f>& normals = in.normals;
+  summary.check = in.check;
+  summary.subdivision = std::move(in.subdivision);
+  summary.seconds.load = in.seconds.load;
+  summary.seconds.subdivide = in.seconds.subdivide;
+  summary.seconds.build = in.seconds.build;
+
   Stopwatch clock;
-  Mesh mesh = read_mesh(job.input);
-  if (job.subdivision.levels > 0) {
-    Stopwatch subdivide_clock;
-    mesh = subdivide(mesh, job.subdivision, &summary.subdivision, job.input);
-    summary.seconds.subdivide = subdivide_clock.seconds();
-  }
-  std::vector<Vec3f> normals;
-  VertexRings rings;
-  summary.check = check_mesh(mesh, &normals, &rings);
-  summary.seconds.load = clock.seconds() - summary.seconds.subdivide;
-
-  clock.restart();
-  std::unique_ptr<TracedScene> scene = TracedScene::build(mesh, triangulate(mesh));
-  SamplePoints points = vertex_points(mesh, normals, scene->frame(), std::move(rings));
-  summary.seconds.build = clock.seconds();
-
-  clock.restart();
   const MonteCarloOptions& mc = job.monte_carlo;
   CacheInspection inspection;
-  std::vector<float> accessibility = bake_points(job, *scene, points, summary, &inspection);
+  std::vector<float> accessibility = bake_points(job, in.scene(), in.points(), summary, &inspection);
   summary.seconds.bake = clock.seconds();
   double sum = 0;
   for (float a : accessibility) sum += a;

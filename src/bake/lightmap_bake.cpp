@@ -1,10 +1,11 @@
-// run_lightmap_bake: load -> (subdivide) -> (unwrap) -> check -> build ->
-// texel points -> inside test -> bake -> fill, pad -> write.
+// run_lightmap_bake: prepare_input (load -> (subdivide) -> (unwrap) -> check
+// -> build -> texel points -> inside test) -> bake -> fill, pad -> write.
 #include <fmt/core.h>
 
 #include <cmath>
 
 #include "bake/bake_job.h"
+#include "bake/prepare_input.h"
 #include "core/error.h"
 #include "core/parallel.h"
 #include "core/path.h"
@@ -138,23 +139,18 @@ BakeSummary run_lightmap_bake(const BakeJob& job) {
   summary.threads = limit.threads();
   LightmapStats& ls = summary.lightmap;
 
+  PreparedInput in = prepare_input({job.input, job.subdivision, lo});
+  const Mesh& mesh = in.mesh;
+  const std::vector<Vec3f>& normals = in.normals;
+  const LightmapSamples& samples = in.lightmap_samples;
+  summary.check = in.check;
+  summary.subdivision = std::move(in.subdivision);
+  ls = std::move(in.lightmap);
+  summary.seconds.load = in.seconds.load;
+  summary.seconds.subdivide = in.seconds.subdivide;
+  summary.seconds.build = in.seconds.build;
+
   Stopwatch clock;
-  Mesh mesh = read_mesh(job.input);
-  if (job.subdivision.levels > 0) {
-    Stopwatch subdivide_clock;
-    mesh = subdivide(mesh, job.subdivision, &summary.subdivision, job.input);
-    summary.seconds.subdivide = subdivide_clock.seconds();
-  }
-  mesh = lightmap_layout(std::move(mesh), job.input, lo, ls);
-  std::vector<Vec3f> normals;
-  summary.check = check_mesh(mesh, &normals);
-  summary.seconds.load = clock.seconds() - summary.seconds.subdivide;
-
-  clock.restart();
-  LightmapSamples samples = build_lightmap_samples(mesh, normals, lo, ls);
-  summary.seconds.build = clock.seconds();
-
-  clock.restart();
   std::vector<float> accessibility = bake_points(job, *samples.scene, samples.points, summary);
   summary.rays_traced += uint64_t(lo.inside_rays) * samples.texels.texels.size();
   summary.seconds.bake = clock.seconds();

@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <limits>
 
+#include "bake/prepare_input.h"
 #include "cache/cache_option_table.h"
 #include "core/error.h"
 #include "core/parallel.h"
@@ -92,14 +93,15 @@ ProgressCallback labelled(const ProgressCallback& progress, const std::string& l
 // its samples, texels inside geometry filled from their neighbours, as the
 // bake writes them and `aobox compare` reads them (see sweep.h).
 struct SweepSamples {
-  std::unique_ptr<TracedScene> vertex_scene;  // vertex sweeps
-  SamplePoints vertex_points;
-  LightmapSamples lightmap;  // lightmap sweeps
-  bool texels = false;
+  const PreparedInput& in;
+  const bool texels;
+  const LightmapSamples& lightmap;  // lightmap sweeps
 
-  const TracedScene& scene() const { return texels ? *lightmap.scene : *vertex_scene; }
-  const SamplePoints& points() const { return texels ? lightmap.points : vertex_points; }
-  size_t units() const { return texels ? lightmap.texels.texels.size() : vertex_points.size(); }
+  explicit SweepSamples(const PreparedInput& prepared)
+      : in(prepared), texels(prepared.texels), lightmap(prepared.lightmap_samples) {}
+  const TracedScene& scene() const { return in.scene(); }
+  const SamplePoints& points() const { return in.points(); }
+  size_t units() const { return texels ? lightmap.texels.texels.size() : in.points().size(); }
   size_t samples_per_unit() const { return texels ? lightmap.texels.samples_per_texel() : 1; }
 
   // One value per unit from one value per point.
@@ -267,36 +269,21 @@ SweepResult run_sweep(const SweepOptions& options) {
   r.subdivide_levels = options.subdivision.levels;
 
   // Load (and subdivide) once, build once.
-  Stopwatch clock;
-  Mesh mesh = read_mesh(options.mesh_path);
-  if (options.subdivision.levels > 0) {
-    Stopwatch subdivide_clock;
-    mesh = subdivide(mesh, options.subdivision, nullptr, options.mesh_path);
-    r.subdivide_seconds = subdivide_clock.seconds();
-  }
-  SweepSamples samples;
-  samples.texels = options.lightmap.texels > 0;
-  if (samples.texels) mesh = lightmap_layout(std::move(mesh), options.mesh_path, options.lightmap, r.lightmap);
-  // Vertex sweeps take the one-rings from the check too; lightmap sweeps make no vertex points.
-  std::vector<Vec3f> normals;
-  VertexRings rings;
-  MeshCheck check = check_mesh(mesh, &normals, samples.texels ? nullptr : &rings);
-  r.load_seconds = clock.seconds() - r.subdivide_seconds;
-  r.vertices = check.vertices;
-  r.faces = check.faces;
-  r.triangles = check.triangles;
-  r.diagonal = check.bounds.diagonal();
+  const PreparedInput in = prepare_input({options.mesh_path, options.subdivision, options.lightmap});
+  const SweepSamples samples(in);
+  r.load_seconds = in.seconds.load;
+  r.subdivide_seconds = in.seconds.subdivide;
+  r.build_seconds = in.seconds.build;
+  r.vertices = in.check.vertices;
+  r.faces = in.check.faces;
+  r.triangles = in.check.triangles;
+  r.diagonal = in.check.bounds.diagonal();
   r.max_distance = options.distance.resolve(r.diagonal);
-
-  clock.restart();
   if (samples.texels) {
-    samples.lightmap = build_lightmap_samples(mesh, normals, options.lightmap, r.lightmap);
+    r.lightmap = in.lightmap;
     r.inside_rays_traced = uint64_t(options.lightmap.inside_rays) * samples.units();
-  } else {
-    samples.vertex_scene = TracedScene::build(mesh, triangulate(mesh));
-    samples.vertex_points = vertex_points(mesh, normals, samples.vertex_scene->frame(), std::move(rings));
   }
-  r.build_seconds = clock.seconds();
+  Stopwatch clock;
   const TracedScene& scene = samples.scene();
   const SamplePoints& points = samples.points();
   r.points = points.size();

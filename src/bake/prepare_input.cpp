@@ -1,0 +1,46 @@
+#include "bake/prepare_input.h"
+
+#include "core/timer.h"
+#include "mesh/mesh_io.h"
+
+namespace aobox {
+
+PreparedInput prepare_input(const InputOptions& options) {
+  PreparedInput in;
+  in.texels = options.lightmap.texels > 0;
+
+  // Load phase: read, subdivide (timed on its own), lay out, check.
+  Stopwatch clock;
+  in.mesh = read_mesh(options.path);
+  if (options.subdivision.levels > 0) {
+    Stopwatch subdivide_clock;
+    in.mesh = subdivide(in.mesh, options.subdivision, &in.subdivision, options.path);
+    in.seconds.subdivide = subdivide_clock.seconds();
+  }
+  // The mesh's geometry is final from here on: a step that changes the
+  // positions of the mesh every later stage sees belongs here, before the
+  // layout, the check (bounds, normals) and the scene.
+  if (in.texels) {
+    in.mesh = lightmap_layout(std::move(in.mesh), options.path, options.lightmap, in.lightmap);
+    in.seconds.unwrap = in.lightmap.seconds_unwrap;
+  }
+  // Vertex points take the one-rings from the check; texel samples need none.
+  VertexRings rings;
+  in.check = check_mesh(in.mesh, &in.normals, in.texels ? nullptr : &rings);
+  in.seconds.load = clock.seconds() - in.seconds.subdivide;
+
+  // Build phase: the traced scene and the points.
+  clock.restart();
+  if (in.texels) {
+    in.lightmap_samples = build_lightmap_samples(in.mesh, in.normals, options.lightmap, in.lightmap);
+    in.seconds.texels = in.lightmap.seconds_texels;
+    in.seconds.inside = in.lightmap.seconds_inside;
+  } else {
+    in.vertex_scene = TracedScene::build(in.mesh, triangulate(in.mesh));
+    in.vertex_points = vertex_points(in.mesh, in.normals, in.vertex_scene->frame(), std::move(rings));
+  }
+  in.seconds.build = clock.seconds();
+  return in;
+}
+
+}  // namespace aobox
