@@ -155,6 +155,40 @@ TEST(Lightmap, CacheInsideBoxAndSeams) {
   }
 }
 
+// Texel points read each triangle's UVs through its source corners, so a
+// triangulation with another fan than triangulate()'s (the quad split along
+// its other diagonal) still maps every texel centre to the point with its UV.
+TEST(Lightmap, TexelPointsReadUvsThroughSourceCorners) {
+  const int R = 16;
+  Mesh m;
+  m.positions = {{0, 0, 0}, {2, 0, 0}, {2, 1, 0}, {0, 1, 0}};
+  m.add_face({0, 1, 2, 3});
+  m.texcoords = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};  // u = x / 2, v = y
+  m.corner_texcoord = {0, 1, 2, 3};
+  Triangulation other;
+  other.triangles = {{1, 2, 3}, {1, 3, 0}};
+  other.source_face = {0, 0};
+  other.source_corners = {{1, 2, 3}, {1, 3, 0}};
+  for (const Triangulation& tri : {triangulate(m), other}) {
+    std::unique_ptr<TracedScene> scene = TracedScene::build(m, tri);
+    TexelOptions to;
+    to.width = to.height = R;
+    TexelPoints tp = texel_points(m, tri, vertex_normals(m), scene->frame(), to);
+    ASSERT_EQ(tp.texels.size(), size_t(R * R));
+    EXPECT_EQ(tp.stats.charts, 1u);
+    EXPECT_EQ(tp.stats.triangles_degenerate_uv, 0u);
+    for (size_t g = 0; g < tp.texels.size(); ++g) {
+      int x = int(tp.texels[g] % R), y = int(tp.texels[g] / R);
+      Vec3d p = scene->frame().to_world(tp.points.position[g]);
+      // The centre's point, up to the nudge towards the triangle's centroid
+      // (1/1000 of a texel of 2 / R world units, or 4 ray offsets).
+      EXPECT_NEAR(p.x, 2.0 * (x + 0.5) / R, 1e-3) << x << " " << y;
+      EXPECT_NEAR(p.y, 1.0 - (y + 0.5) / R, 1e-3) << x << " " << y;
+      EXPECT_NEAR(p.z, 0.0, 1e-6);
+    }
+  }
+}
+
 TEST(Lightmap, SliverTriangleGetsItsTexels) {
   const int R = 64;
   Mesh m;
@@ -231,7 +265,7 @@ TEST(Lightmap, InsideGeometryTexelsAreMarkedAndFilled) {
   std::vector<Vec3f> normals = vertex_normals(m);
   TexelPoints tp = texel_points(m, triangulate(m), normals, scene->frame(), to);
   EXPECT_EQ(tp.stats.triangles_without_uv, 12u);
-  std::vector<uint8_t> inside = mark_texels_inside(*scene, triangulate(m), normals, tp);
+  std::vector<uint8_t> inside = mark_texels_inside(*scene, tp);
   // Texel centres at x = (i + 0.5) / 32 strictly inside (0.75, 1.25): i = 24 .. 39, 16 x 16.
   size_t expected = 0;
   for (size_t g = 0; g < tp.texels.size(); ++g) {

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "core/error.h"
@@ -75,6 +76,43 @@ TEST_F(MeshIo, KeepsPolygonsAndTriangulatesForTracing) {
   EXPECT_EQ(t.triangles.size(), 3u);
   EXPECT_EQ(t.source_face[1], 0u);
   EXPECT_EQ(t.source_face[2], 1u);
+}
+
+// Every triangle's source corners are corners of its source face, in the
+// face's order, and name the triangle's vertices: what texel points read UVs
+// through. A quad, a pentagon and a face of two corners (no triangle).
+TEST(Triangulation, SourceCornersMapEachTriangleBackToItsFace) {
+  Mesh m;
+  for (int i = 0; i < 9; ++i) m.positions.push_back({double(i), double(i * i % 5), 0.0});
+  m.add_face({0, 1, 2, 3});     // quad: corners 0..3
+  m.add_face({1, 7});           // two corners (4, 5): dropped, no triangle
+  m.add_face({4, 5, 6, 7, 8});  // pentagon: corners 6..10
+  m.add_face({8, 2, 0});        // triangle: corners 11..13
+  Triangulation t = triangulate(m);
+  ASSERT_EQ(t.triangles.size(), 2u + 3u + 1u);
+  ASSERT_EQ(t.source_face.size(), t.triangles.size());
+  ASSERT_EQ(t.source_corners.size(), t.triangles.size());
+  const std::vector<uint32_t> face = {0, 0, 2, 2, 2, 3};
+  const std::vector<std::array<uint32_t, 3>> corners = {{0, 1, 2}, {0, 2, 3},  {6, 7, 8},
+                                                        {6, 8, 9}, {6, 9, 10}, {11, 12, 13}};
+  std::vector<size_t> corner_uses(m.corner_count(), 0);
+  for (size_t i = 0; i < t.triangles.size(); ++i) {
+    EXPECT_EQ(t.source_face[i], face[i]) << i;
+    EXPECT_EQ(t.source_corners[i], corners[i]) << i;
+    uint32_t f = t.source_face[i];
+    for (int k = 0; k < 3; ++k) {
+      uint32_t c = t.source_corners[i][k];
+      EXPECT_GE(c, m.face_offsets[f]) << i;
+      EXPECT_LT(c, m.face_offsets[f + 1]) << i;
+      EXPECT_EQ(t.triangles[i][k], m.face_vertices[c]) << i << " corner " << k;
+      ++corner_uses[c];
+    }
+    // Same winding as the face: corners ascend within the face.
+    EXPECT_LT(t.source_corners[i][0], t.source_corners[i][1]) << i;
+    EXPECT_LT(t.source_corners[i][1], t.source_corners[i][2]) << i;
+  }
+  // Every corner of the kept faces is used; the dropped face's are not.
+  for (uint32_t c = 0; c < m.corner_count(); ++c) EXPECT_EQ(corner_uses[c] > 0, c != 4 && c != 5) << c;
 }
 
 TEST_F(MeshIo, ReadsNormalsAndTexcoords) {

@@ -78,7 +78,7 @@ LightmapSamples build_lightmap_samples(const Mesh& mesh, const std::vector<Vec3f
   s.texels = texel_points(mesh, s.triangulation, normals, s.scene->frame(), to);
   stats.seconds_texels = texel_clock.seconds();
   Stopwatch inside_clock;
-  s.inside = lo.inside_rays > 0 ? mark_texels_inside(*s.scene, s.triangulation, normals, s.texels, lo.inside_rays)
+  s.inside = lo.inside_rays > 0 ? mark_texels_inside(*s.scene, s.texels, lo.inside_rays)
                                 : std::vector<uint8_t>(s.texels.texels.size(), 0);
   stats.seconds_inside = inside_clock.seconds();
   const size_t K = s.texels.samples_per_texel();

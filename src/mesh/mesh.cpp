@@ -17,12 +17,15 @@ Triangulation triangulate(const Mesh& mesh) {
   Triangulation t;
   t.triangles.reserve(mesh.corner_count());
   t.source_face.reserve(mesh.corner_count());
+  t.source_corners.reserve(mesh.corner_count());
   for (size_t f = 0; f < mesh.face_count(); ++f) {
     uint32_t begin = mesh.face_offsets[f], n = mesh.face_size(f);
     for (uint32_t k = 1; k + 1 < n; ++k) {
+      const std::array<uint32_t, 3> corners{begin, begin + k, begin + k + 1};
       t.triangles.push_back(
-          {mesh.face_vertices[begin], mesh.face_vertices[begin + k], mesh.face_vertices[begin + k + 1]});
+          {mesh.face_vertices[corners[0]], mesh.face_vertices[corners[1]], mesh.face_vertices[corners[2]]});
       t.source_face.push_back(uint32_t(f));
+      t.source_corners.push_back(corners);
     }
   }
   return t;

@@ -45,14 +45,19 @@ struct Mesh {
 inline uint32_t next_in_face(uint32_t k, uint32_t n) { return k + 1 == n ? 0 : k + 1; }
 inline uint32_t prev_in_face(uint32_t k, uint32_t n) { return k == 0 ? n - 1 : k - 1; }
 
-// Triangles for tracing, each remembering the polygon it came from.
+// Triangles for tracing, each remembering the polygon and the corners it
+// came from: triangles[t][i] == face_vertices[source_corners[t][i]], and
+// those corners belong to face source_face[t]. Per-corner data (UVs) is read
+// through source_corners, never by replaying the triangulation.
 struct Triangulation {
   std::vector<std::array<uint32_t, 3>> triangles;
   std::vector<uint32_t> source_face;
+  std::vector<std::array<uint32_t, 3>> source_corners;  // indices into Mesh::face_vertices
 };
 
 // Fan triangulation of every polygon (exact for convex polygons, which is what
-// mesh exporters write; a concave polygon gets overlapping fan triangles).
+// mesh exporters write; a concave polygon gets overlapping fan triangles). A
+// face of fewer than 3 corners gets no triangle.
 Triangulation triangulate(const Mesh& mesh);
 
 }  // namespace aobox

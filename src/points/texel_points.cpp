@@ -111,8 +111,15 @@ std::vector<uint32_t> weld_by_position(const Mesh& mesh) {
   return id;
 }
 
-// Oriented unit normal of every triangle: the winding's, flipped to agree
-// with the sum of its vertex normals when they have one.
+// The one orientation rule of this file: a triangle's front is the side its
+// vertex normals point to (their sum); with no vertex normals, its winding's.
+// A ray that hits a triangle moving along its front normal hit its back.
+Vec3d orient_by_vertex_normals(Vec3d winding_normal, Vec3d vertex_normal_sum) {
+  return dot(winding_normal, vertex_normal_sum) < 0 ? -winding_normal : winding_normal;
+}
+bool hits_back_face(Vec3f direction, Vec3f front_normal) { return dot(direction, front_normal) > 0; }
+
+// Oriented unit normal of every triangle (zero for a triangle of zero area).
 std::vector<Vec3f> oriented_triangle_normals(const Mesh& mesh, const Triangulation& tri,
                                              const std::vector<Vec3f>& vertex_normals) {
   std::vector<Vec3f> out(tri.triangles.size());
@@ -120,83 +127,99 @@ std::vector<Vec3f> oriented_triangle_normals(const Mesh& mesh, const Triangulati
     const auto& v = tri.triangles[t];
     Vec3d n = cross(mesh.positions[v[1]] - mesh.positions[v[0]], mesh.positions[v[2]] - mesh.positions[v[0]]);
     Vec3d s = Vec3d(vertex_normals[v[0]]) + Vec3d(vertex_normals[v[1]]) + Vec3d(vertex_normals[v[2]]);
-    if (dot(n, s) < 0) n = -n;
-    out[t] = Vec3f(normalize_or_zero(n));
+    out[t] = Vec3f(normalize_or_zero(orient_by_vertex_normals(n, s)));
   }
   return out;
 }
 
-}  // namespace
-
-TexelPoints texel_points(const Mesh& mesh, const Triangulation& tri, const std::vector<Vec3f>& vertex_normals,
-                         const SceneFrame& frame, const TexelOptions& options) {
-  if (!mesh.has_texcoords())
-    throw Error(ErrorCode::invalid_input,
-                "the mesh has no texture coordinates (UVs) to lay out a lightmap: add --unwrap to make a lightmap "
-                "layout automatically");
-  if (options.width <= 0 || options.height <= 0 || options.supersample <= 0)
-    throw Error(ErrorCode::internal, "texel_points: bad resolution or supersample");
-
-  TexelPoints out;
-  const int W = options.width, H = options.height, S = options.supersample;
-  out.width = W, out.height = H, out.supersample = S;
-  TexelStats& st = out.stats;
-
+// UV corners outside [0, 1]^2.
+size_t count_corners_outside_unit(const Mesh& mesh) {
+  size_t outside = 0;
   for (size_t c = 0; c < mesh.corner_texcoord.size(); ++c) {
     int32_t t = mesh.corner_texcoord[c];
     if (t < 0) continue;
     const Vec2f& uv = mesh.texcoords[size_t(t)];
-    if (!(uv.u >= 0 && uv.u <= 1 && uv.v >= 0 && uv.v <= 1)) ++st.corners_outside_unit;
+    if (!(uv.u >= 0 && uv.u <= 1 && uv.v >= 0 && uv.v <= 1)) ++outside;
   }
+  return outside;
+}
 
-  // Triangles in texel space, with the same fan as triangulate().
-  const size_t T = tri.triangles.size();
-  std::vector<UvTriangle> uvt(T);
-  {
-    size_t t = 0;
-    for (size_t f = 0; f < mesh.face_count(); ++f) {
-      uint32_t begin = mesh.face_offsets[f], n = mesh.face_size(f);
-      for (uint32_t k = 1; k + 1 < n; ++k, ++t) {
-        UvTriangle& u = uvt[t];
-        u.corner = {begin, begin + k, begin + k + 1};
-        bool ok = true;
-        for (int i = 0; i < 3; ++i) {
-          int32_t tc = mesh.corner_texcoord[u.corner[i]];
-          if (tc < 0) {
-            ok = false;
-            break;
-          }
-          const Vec2f& uv = mesh.texcoords[size_t(tc)];
-          u.p[i] = {double(uv.u) * W, (1.0 - double(uv.v)) * H};
-        }
-        if (!ok) {
-          ++st.triangles_without_uv;
-          continue;
-        }
-        u.area = cross2(u.p[1] - u.p[0], u.p[2] - u.p[0]);
-        // Below 1e-12 texel^2 the barycentrics lose all their digits.
-        if (!(std::fabs(u.area) > 1e-12)) {
-          ++st.triangles_degenerate_uv;
-          continue;
-        }
-        u.usable = true;
+// Every triangle in texel space, its UVs read through its source corners.
+// Counts the triangles without UVs and of zero UV area (not usable).
+std::vector<UvTriangle> uv_triangles(const Mesh& mesh, const Triangulation& tri, int W, int H, TexelStats& st) {
+  std::vector<UvTriangle> uvt(tri.triangles.size());
+  for (size_t t = 0; t < uvt.size(); ++t) {
+    UvTriangle& u = uvt[t];
+    u.corner = tri.source_corners[t];
+    bool ok = true;
+    for (int i = 0; i < 3; ++i) {
+      int32_t tc = mesh.corner_texcoord[u.corner[i]];
+      if (tc < 0) {
+        ok = false;
+        break;
       }
+      const Vec2f& uv = mesh.texcoords[size_t(tc)];
+      u.p[i] = {double(uv.u) * W, (1.0 - double(uv.v)) * H};
     }
+    if (!ok) {
+      ++st.triangles_without_uv;
+      continue;
+    }
+    u.area = cross2(u.p[1] - u.p[0], u.p[2] - u.p[0]);
+    // Below 1e-12 texel^2 the barycentrics lose all their digits.
+    if (!(std::fabs(u.area) > 1e-12)) {
+      ++st.triangles_degenerate_uv;
+      continue;
+    }
+    u.usable = true;
   }
-  std::vector<Vec3f> face_normal = oriented_triangle_normals(mesh, tri, vertex_normals);
-  std::vector<float> footprint(T, 0.0f);  // world units per texel
-  for (size_t t = 0; t < T; ++t) {
+  return uvt;
+}
+
+// World units per texel of every usable triangle (0 for the others).
+std::vector<float> texel_footprints(const Mesh& mesh, const Triangulation& tri, const std::vector<UvTriangle>& uvt) {
+  std::vector<float> footprint(uvt.size(), 0.0f);
+  for (size_t t = 0; t < uvt.size(); ++t) {
     if (!uvt[t].usable) continue;
     const auto& v = tri.triangles[t];
     double world_area =
         0.5 * length(cross(mesh.positions[v[1]] - mesh.positions[v[0]], mesh.positions[v[2]] - mesh.positions[v[0]]));
     footprint[t] = float(std::sqrt(world_area / (0.5 * std::fabs(uvt[t].area))));
   }
+  return footprint;
+}
 
-  // Charts: triangles sharing a mesh edge (welded by position) with the same
-  // UVs at both ends. Edges with different UVs are seams.
-  std::vector<uint32_t> weld = weld_by_position(mesh);
-  UnionFind charts(T);
+// A mesh edge (welded ends wa, wb) whose sides ta and tb have different UVs.
+struct Seam {
+  uint32_t ta, tb, wa, wb;
+};
+
+struct Charts {
+  std::vector<uint32_t> chart_of;  // per triangle: chart id in first-triangle order, UINT32_MAX when unusable
+  std::vector<Seam> seams;
+};
+
+// The UV coordinate and the texel-space point of triangle t at its corner
+// of welded vertex `welded`.
+Vec2f uv_at(const Mesh& mesh, const Triangulation& tri, const std::vector<UvTriangle>& uvt,
+            const std::vector<uint32_t>& weld, uint32_t t, uint32_t welded) {
+  for (int i = 0; i < 3; ++i)
+    if (weld[tri.triangles[t][i]] == welded) return mesh.texcoords[size_t(mesh.corner_texcoord[uvt[t].corner[i]])];
+  return Vec2f{NAN, NAN};
+}
+P2 point_at(const Triangulation& tri, const std::vector<UvTriangle>& uvt, const std::vector<uint32_t>& weld, uint32_t t,
+            uint32_t welded) {
+  for (int i = 0; i < 3; ++i)
+    if (weld[tri.triangles[t][i]] == welded) return uvt[t].p[i];
+  return P2{};
+}
+
+// Charts: usable triangles sharing a mesh edge (welded by position) with the
+// same UVs at both ends. Edges with different UVs are seams. Sets st.charts
+// and st.seam_edges.
+Charts find_charts(const Mesh& mesh, const Triangulation& tri, const std::vector<UvTriangle>& uvt,
+                   const std::vector<uint32_t>& weld, TexelStats& st) {
+  const size_t T = uvt.size();
   struct EdgeSide {
     uint64_t key;
     uint32_t triangle;
@@ -215,20 +238,8 @@ TexelPoints texel_points(const Mesh& mesh, const Triangulation& tri, const std::
   std::sort(sides.begin(), sides.end(), [](const EdgeSide& a, const EdgeSide& b) {
     return a.key != b.key ? a.key < b.key : a.triangle < b.triangle;
   });
-  auto uv_at = [&](uint32_t t, uint32_t welded) {
-    for (int i = 0; i < 3; ++i)
-      if (weld[tri.triangles[t][i]] == welded) return mesh.texcoords[size_t(mesh.corner_texcoord[uvt[t].corner[i]])];
-    return Vec2f{NAN, NAN};
-  };
-  auto point_at = [&](uint32_t t, uint32_t welded) {
-    for (int i = 0; i < 3; ++i)
-      if (weld[tri.triangles[t][i]] == welded) return uvt[t].p[i];
-    return P2{};
-  };
-  struct Seam {
-    uint32_t ta, tb, wa, wb;
-  };
-  std::vector<Seam> seams;
+  UnionFind charts(T);
+  Charts out;
   for (size_t i = 0; i < sides.size();) {
     size_t j = i;
     while (j < sides.size() && sides[j].key == sides[i].key) ++j;
@@ -236,29 +247,32 @@ TexelPoints texel_points(const Mesh& mesh, const Triangulation& tri, const std::
     for (size_t a = i; a < j; ++a)
       for (size_t b = a + 1; b < j; ++b) {
         uint32_t ta = sides[a].triangle, tb = sides[b].triangle;
-        Vec2f a0 = uv_at(ta, wa), a1 = uv_at(ta, wb), b0 = uv_at(tb, wa), b1 = uv_at(tb, wb);
+        Vec2f a0 = uv_at(mesh, tri, uvt, weld, ta, wa), a1 = uv_at(mesh, tri, uvt, weld, ta, wb);
+        Vec2f b0 = uv_at(mesh, tri, uvt, weld, tb, wa), b1 = uv_at(mesh, tri, uvt, weld, tb, wb);
         if (a0.u == b0.u && a0.v == b0.v && a1.u == b1.u && a1.v == b1.v)
           charts.unite(ta, tb);
         else
-          seams.push_back({ta, tb, wa, wb});
+          out.seams.push_back({ta, tb, wa, wb});
       }
     i = j;
   }
-  std::vector<uint32_t> chart_of(T, UINT32_MAX);
-  {
-    std::vector<uint32_t> root_id(T, UINT32_MAX);
-    for (size_t t = 0; t < T; ++t) {
-      if (!uvt[t].usable) continue;
-      uint32_t r = charts.find(uint32_t(t));
-      if (root_id[r] == UINT32_MAX) root_id[r] = uint32_t(st.charts++);
-      chart_of[t] = root_id[r];
-    }
-  }
-  st.seam_edges = seams.size();
-
-  // Conservative rasterisation: (texel, triangle) pairs.
-  std::vector<uint64_t> pairs;
+  out.chart_of.assign(T, UINT32_MAX);
+  std::vector<uint32_t> root_id(T, UINT32_MAX);
   for (size_t t = 0; t < T; ++t) {
+    if (!uvt[t].usable) continue;
+    uint32_t r = charts.find(uint32_t(t));
+    if (root_id[r] == UINT32_MAX) root_id[r] = uint32_t(st.charts++);
+    out.chart_of[t] = root_id[r];
+  }
+  st.seam_edges = out.seams.size();
+  return out;
+}
+
+// Conservative rasterisation: the (texel, triangle) pairs of every texel a
+// usable triangle touches, as (texel << 32 | triangle), sorted.
+std::vector<uint64_t> rasterise_triangles(const std::vector<UvTriangle>& uvt, int W, int H) {
+  std::vector<uint64_t> pairs;
+  for (size_t t = 0; t < uvt.size(); ++t) {
     const UvTriangle& u = uvt[t];
     if (!u.usable) continue;
     double x_lo = std::min({u.p[0].x, u.p[1].x, u.p[2].x}), x_hi = std::max({u.p[0].x, u.p[1].x, u.p[2].x});
@@ -273,6 +287,13 @@ TexelPoints texel_points(const Mesh& mesh, const Triangulation& tri, const std::
         if (touches_texel(u, x, y)) pairs.push_back((uint64_t(uint32_t(y * W + x)) << 32) | uint64_t(t));
   }
   std::sort(pairs.begin(), pairs.end());
+  return pairs;
+}
+
+// The covered texels (ascending) into out.texels, out.slot and
+// stats.covered_texels; returns the groups: covered texel g owns the pairs
+// group[g] .. group[g + 1] - 1.
+std::vector<size_t> group_pairs_by_texel(const std::vector<uint64_t>& pairs, TexelPoints& out) {
   std::vector<size_t> group{0};
   for (size_t i = 0; i < pairs.size(); ++i) {
     out.texels.push_back(uint32_t(pairs[i] >> 32));
@@ -281,13 +302,101 @@ TexelPoints texel_points(const Mesh& mesh, const Triangulation& tri, const std::
     group.push_back(j + 1);
     i = j;
   }
-  const size_t N = out.texels.size();
-  st.covered_texels = N;
-  out.slot.assign(size_t(W) * size_t(H), -1);
-  for (size_t i = 0; i < N; ++i) out.slot[out.texels[i]] = int32_t(i);
+  out.stats.covered_texels = out.texels.size();
+  out.slot.assign(size_t(out.width) * size_t(out.height), -1);
+  for (size_t i = 0; i < out.texels.size(); ++i) out.slot[out.texels[i]] = int32_t(i);
+  return group;
+}
 
-  // Per texel: the centre's triangle (chart, overlap) and every sample.
-  const size_t K = out.samples_per_texel();
+// The touching triangles of one covered texel: pairs[begin .. end).
+struct TexelPairs {
+  const std::vector<uint64_t>& pairs;
+  size_t begin, end;
+  uint32_t triangle(size_t k) const { return uint32_t(pairs[k] & 0xffffffffu); }
+};
+
+// The touching triangle nearest q (the first that covers it wins), with the
+// barycentrics `w` of the nearest point; `covered` says whether it covers q.
+uint32_t nearest_triangle(const std::vector<UvTriangle>& uvt, const TexelPairs& touching, P2 q,
+                          std::array<double, 3>& w, bool* covered) {
+  uint32_t best = UINT32_MAX;
+  double best_d2 = INFINITY;
+  for (size_t k = touching.begin; k < touching.end; ++k) {
+    uint32_t t = touching.triangle(k);
+    std::array<double, 3> wt;
+    double d2 = nearest_on_triangle(uvt[t], q, wt);
+    if (d2 < best_d2) {
+      best_d2 = d2, best = t, w = wt;
+      if (d2 == 0) break;
+    }
+  }
+  if (covered) *covered = best_d2 == 0;
+  return best;
+}
+
+// Overlap: the centre strictly inside touching triangles of two different charts.
+bool covered_by_two_charts(const std::vector<UvTriangle>& uvt, const std::vector<uint32_t>& chart_of,
+                           const TexelPairs& touching, P2 centre) {
+  uint32_t first_chart = UINT32_MAX;
+  for (size_t k = touching.begin; k < touching.end; ++k) {
+    uint32_t t = touching.triangle(k);
+    std::array<double, 3> b = barycentric(uvt[t], centre);
+    // 1e-9: a centre on the shared border of two abutting charts is not an overlap.
+    if (!(b[0] > 1e-9 && b[1] > 1e-9 && b[2] > 1e-9)) continue;
+    if (first_chart == UINT32_MAX)
+      first_chart = chart_of[t];
+    else if (chart_of[t] != first_chart)
+      return true;
+  }
+  return false;
+}
+
+// What a sample point needs of the mesh, read-only.
+struct SampleSurface {
+  const Mesh& mesh;
+  const Triangulation& tri;
+  const std::vector<Vec3f>& vertex_normals;
+  const std::vector<Vec3f>& face_normal;  // oriented, per triangle
+  const std::vector<float>& footprint;    // world units per texel, per triangle
+  const SceneFrame& frame;
+  TexelNormals normals;
+};
+
+// Sample s at barycentrics w of triangle t: its point (nudged into the
+// triangle, in the scene's local frame), normal and spacing.
+void place_sample(const SampleSurface& surf, uint32_t t, const std::array<double, 3>& w, size_t s, SamplePoints& pts) {
+  const Mesh& mesh = surf.mesh;
+  const auto& v = surf.tri.triangles[t];
+  Vec3d p = mesh.positions[v[0]] * w[0] + mesh.positions[v[1]] * w[1] + mesh.positions[v[2]] * w[2];
+  Vec3f n = surf.face_normal[t];
+  if (surf.normals == TexelNormals::smooth) {
+    const std::vector<Vec3f>& vn = surf.vertex_normals;
+    Vec3f sm = normalize_or_zero(vn[v[0]] * float(w[0]) + vn[v[1]] * float(w[1]) + vn[v[2]] * float(w[2]));
+    if (sm != Vec3f{}) n = sm;
+  }
+  // A point on an edge or corner lies on the planes of the neighbouring
+  // faces too, and rays leaving it hit them at t = 0 (an inner edge of a
+  // room would read 0, not 0.5). Move it into its triangle, towards the
+  // centroid, by 4 ray offsets (docs/accessibility.md §3) or 1/1000 of
+  // a texel, whichever is more: far below what a texel resolves.
+  Vec3d centroid = (mesh.positions[v[0]] + mesh.positions[v[1]] + mesh.positions[v[2]]) / 3.0;
+  Vec3d to_centre = centroid - p;
+  double room = length(to_centre);
+  double nudge = std::max(4.0 * double(ray_offset_distance(surf.frame.to_local(p), surf.frame.radius)),
+                          1e-3 * double(surf.footprint[t]));
+  if (room > 0) p += to_centre * (std::min(nudge, 0.5 * room) / room);
+  pts.position[s] = surf.frame.to_local(p);
+  pts.normal[s] = n;
+  pts.spacing[s] = surf.footprint[t];
+}
+
+// Per covered texel: the centre's triangle (chart, overlap) and every
+// sample. Fills out.chart, out.sample_triangle, out.points' positions,
+// normals and spacings, and the centre-outside and overlap counts.
+void place_samples(const SampleSurface& surf, const std::vector<UvTriangle>& uvt, const std::vector<uint32_t>& chart_of,
+                   const std::vector<uint64_t>& pairs, const std::vector<size_t>& group, TexelPoints& out) {
+  const int W = out.width, S = out.supersample;
+  const size_t N = out.texels.size(), K = out.samples_per_texel();
   out.chart.assign(N, 0);
   out.sample_triangle.assign(N * K, 0);
   SamplePoints& pts = out.points;
@@ -295,82 +404,55 @@ TexelPoints texel_points(const Mesh& mesh, const Triangulation& tri, const std::
   pts.normal.assign(N * K, Vec3f{});
   pts.spacing.assign(N * K, 0.0f);
   std::vector<uint8_t> centre_outside(N, 0), overlapping(N, 0);
-  auto choose = [&](size_t g, P2 q, std::array<double, 3>& w, bool* inside) {
-    uint32_t best = UINT32_MAX;
-    double best_d2 = INFINITY;
-    for (size_t k = group[g]; k < group[g + 1]; ++k) {
-      uint32_t t = uint32_t(pairs[k] & 0xffffffffu);
-      std::array<double, 3> wt;
-      double d2 = nearest_on_triangle(uvt[t], q, wt);
-      if (d2 < best_d2) {
-        best_d2 = d2, best = t, w = wt;
-        if (d2 == 0) break;  // the first triangle that covers q wins
-      }
-    }
-    if (inside) *inside = best_d2 == 0;
-    return best;
-  };
   parallel_for(N, 256, [&](size_t begin, size_t end) {
     for (size_t g = begin; g < end; ++g) {
+      const TexelPairs touching{pairs, group[g], group[g + 1]};
       uint32_t texel = out.texels[g];
       int x = int(texel % uint32_t(W)), y = int(texel / uint32_t(W));
       P2 centre{x + 0.5, y + 0.5};
       std::array<double, 3> w{1.0, 0.0, 0.0};
-      bool inside = false;
-      uint32_t t = choose(g, centre, w, &inside);
+      bool covered = false;
+      uint32_t t = nearest_triangle(uvt, touching, centre, w, &covered);
       out.chart[g] = chart_of[t];
-      centre_outside[g] = !inside;
-      // Overlap: the centre strictly inside triangles of two different charts.
-      uint32_t first_chart = UINT32_MAX;
-      for (size_t k = group[g]; k < group[g + 1] && !overlapping[g]; ++k) {
-        uint32_t tk = uint32_t(pairs[k] & 0xffffffffu);
-        std::array<double, 3> b = barycentric(uvt[tk], centre);
-        // 1e-9: a centre on the shared border of two abutting charts is not an overlap.
-        if (!(b[0] > 1e-9 && b[1] > 1e-9 && b[2] > 1e-9)) continue;
-        if (first_chart == UINT32_MAX)
-          first_chart = chart_of[tk];
-        else if (chart_of[tk] != first_chart)
-          overlapping[g] = 1;
-      }
+      centre_outside[g] = !covered;
+      overlapping[g] = covered_by_two_charts(uvt, chart_of, touching, centre);
       for (int sy = 0; sy < S; ++sy)
         for (int sx = 0; sx < S; ++sx) {
           size_t s = g * K + size_t(sy * S + sx);
           P2 q{x + (sx + 0.5) / S, y + (sy + 0.5) / S};
-          uint32_t ts = S == 1 ? t : choose(g, q, w, nullptr);
-          const auto& v = tri.triangles[ts];
-          Vec3d p = mesh.positions[v[0]] * w[0] + mesh.positions[v[1]] * w[1] + mesh.positions[v[2]] * w[2];
-          Vec3f n = face_normal[ts];
-          if (options.normals == TexelNormals::smooth) {
-            Vec3f sm = normalize_or_zero(vertex_normals[v[0]] * float(w[0]) + vertex_normals[v[1]] * float(w[1]) +
-                                         vertex_normals[v[2]] * float(w[2]));
-            if (sm != Vec3f{}) n = sm;
-          }
-          // A point on an edge or corner lies on the planes of the neighbouring
-          // faces too, and rays leaving it hit them at t = 0 (an inner edge of a
-          // room would read 0, not 0.5). Move it into its triangle, towards the
-          // centroid, by 4 ray offsets (docs/accessibility.md §3) or 1/1000 of
-          // a texel, whichever is more: far below what a texel resolves.
-          Vec3d centroid = (mesh.positions[v[0]] + mesh.positions[v[1]] + mesh.positions[v[2]]) / 3.0;
-          Vec3d to_centre = centroid - p;
-          double room = length(to_centre);
-          double nudge = std::max(4.0 * double(ray_offset_distance(frame.to_local(p), frame.radius)),
-                                  1e-3 * double(footprint[ts]));
-          if (room > 0) p += to_centre * (std::min(nudge, 0.5 * room) / room);
-          pts.position[s] = frame.to_local(p);
-          pts.normal[s] = n;
-          pts.spacing[s] = footprint[ts];
+          uint32_t ts = S == 1 ? t : nearest_triangle(uvt, touching, q, w, nullptr);
+          place_sample(surf, ts, w, s, pts);
           out.sample_triangle[s] = ts;
         }
     }
   });
   for (size_t g = 0; g < N; ++g) {
-    st.centre_outside_texels += centre_outside[g];
-    st.overlapping_texels += overlapping[g];
+    out.stats.centre_outside_texels += centre_outside[g];
+    out.stats.overlapping_texels += overlapping[g];
   }
+}
 
-  // Texel neighbourhood: 8-adjacent texels of the same chart, and across seams.
+// The covered texel at texel-space point q of triangle t, or -1: q nudged
+// 1e-3 texels towards the triangle's centroid, so a point on a texel border
+// picks the texel on the triangle's side.
+int32_t texel_near(const TexelPoints& out, const UvTriangle& u, P2 q) {
+  P2 c{(u.p[0].x + u.p[1].x + u.p[2].x) / 3, (u.p[0].y + u.p[1].y + u.p[2].y) / 3};
+  P2 d = c - q;
+  double len = std::sqrt(dot2(d, d));
+  if (len > 0) q = {q.x + 1e-3 * d.x / len, q.y + 1e-3 * d.y / len};
+  int x = int(std::floor(q.x)), y = int(std::floor(q.y));
+  if (x < 0 || y < 0 || x >= out.width || y >= out.height) return -1;
+  return out.slot[size_t(y) * size_t(out.width) + size_t(x)];
+}
+
+// Texel neighbourhood, as (texel << 32 | neighbour), sorted and unique:
+// 8-adjacent texels of the same chart, and texel pairs across seams (both
+// directions; counted in stats.seam_links).
+std::vector<uint64_t> texel_links(const Triangulation& tri, const std::vector<UvTriangle>& uvt,
+                                  const std::vector<uint32_t>& weld, const std::vector<Seam>& seams, TexelPoints& out) {
+  const int W = out.width, H = out.height;
   std::vector<uint64_t> links;
-  for (size_t g = 0; g < N; ++g) {
+  for (size_t g = 0; g < out.texels.size(); ++g) {
     int x = int(out.texels[g] % uint32_t(W)), y = int(out.texels[g] / uint32_t(W));
     for (int dy = -1; dy <= 1; ++dy)
       for (int dx = -1; dx <= 1; ++dx) {
@@ -379,41 +461,33 @@ TexelPoints texel_points(const Mesh& mesh, const Triangulation& tri, const std::
         if (h >= 0 && out.chart[size_t(h)] == out.chart[g]) links.push_back((uint64_t(g) << 32) | uint32_t(h));
       }
   }
-  auto texel_near = [&](uint32_t t, P2 q) -> int32_t {
-    // Nudged 1e-3 texels towards the triangle's centroid, so a point on a
-    // texel border picks the texel on the triangle's side.
-    const UvTriangle& u = uvt[t];
-    P2 c{(u.p[0].x + u.p[1].x + u.p[2].x) / 3, (u.p[0].y + u.p[1].y + u.p[2].y) / 3};
-    P2 d = c - q;
-    double len = std::sqrt(dot2(d, d));
-    if (len > 0) q = {q.x + 1e-3 * d.x / len, q.y + 1e-3 * d.y / len};
-    int x = int(std::floor(q.x)), y = int(std::floor(q.y));
-    if (x < 0 || y < 0 || x >= W || y >= H) return -1;
-    return out.slot[size_t(y) * size_t(W) + size_t(x)];
-  };
   size_t seam_links_before = links.size();
   for (const Seam& s : seams) {
-    P2 a0 = point_at(s.ta, s.wa), a1 = point_at(s.ta, s.wb), b0 = point_at(s.tb, s.wa), b1 = point_at(s.tb, s.wb);
+    P2 a0 = point_at(tri, uvt, weld, s.ta, s.wa), a1 = point_at(tri, uvt, weld, s.ta, s.wb);
+    P2 b0 = point_at(tri, uvt, weld, s.tb, s.wa), b1 = point_at(tri, uvt, weld, s.tb, s.wb);
     double len = std::max(std::sqrt(dot2(a1 - a0, a1 - a0)), std::sqrt(dot2(b1 - b0, b1 - b0)));
     int steps = int(std::ceil(2.0 * len)) + 1;  // two steps per texel: no texel along the edge is skipped
     for (int i = 0; i <= steps; ++i) {
       double f = double(i) / steps;
-      int32_t ga = texel_near(s.ta, {a0.x + f * (a1.x - a0.x), a0.y + f * (a1.y - a0.y)});
-      int32_t gb = texel_near(s.tb, {b0.x + f * (b1.x - b0.x), b0.y + f * (b1.y - b0.y)});
+      int32_t ga = texel_near(out, uvt[s.ta], {a0.x + f * (a1.x - a0.x), a0.y + f * (a1.y - a0.y)});
+      int32_t gb = texel_near(out, uvt[s.tb], {b0.x + f * (b1.x - b0.x), b0.y + f * (b1.y - b0.y)});
       if (ga < 0 || gb < 0 || ga == gb) continue;
       links.push_back((uint64_t(uint32_t(ga)) << 32) | uint32_t(gb));
       links.push_back((uint64_t(uint32_t(gb)) << 32) | uint32_t(ga));
     }
   }
   std::sort(links.begin() + long(seam_links_before), links.end());
-  st.seam_links = size_t(std::unique(links.begin() + long(seam_links_before), links.end()) -
-                         (links.begin() + long(seam_links_before))) /
-                  2;
+  out.stats.seam_links = size_t(std::unique(links.begin() + long(seam_links_before), links.end()) -
+                                (links.begin() + long(seam_links_before))) /
+                         2;
   std::sort(links.begin(), links.end());
   links.erase(std::unique(links.begin(), links.end()), links.end());
+  return links;
+}
 
-  // Sample neighbourhood (CSR): the texel's other samples, and the same
-  // sub-sample of each linked texel.
+// Sample neighbourhood (CSR) of texel_links: the texel's other samples, and
+// the same sub-sample of each linked texel.
+void link_samples(const std::vector<uint64_t>& links, size_t N, size_t K, SamplePoints& pts) {
   std::vector<uint32_t> texel_offsets(N + 1, 0);
   for (uint64_t l : links) ++texel_offsets[(l >> 32) + 1];
   for (size_t g = 0; g < N; ++g) texel_offsets[g + 1] += texel_offsets[g];
@@ -428,21 +502,46 @@ TexelPoints texel_points(const Mesh& mesh, const Triangulation& tri, const std::
         pts.neighbors.push_back(uint32_t((links[l] & 0xffffffffu) * K + k));
       pts.neighbor_offsets[g * K + k + 1] = uint32_t(pts.neighbors.size());
     }
+}
+
+}  // namespace
+
+TexelPoints texel_points(const Mesh& mesh, const Triangulation& tri, const std::vector<Vec3f>& vertex_normals,
+                         const SceneFrame& frame, const TexelOptions& options) {
+  if (!mesh.has_texcoords())
+    throw Error(ErrorCode::invalid_input,
+                "the mesh has no texture coordinates (UVs) to lay out a lightmap: add --unwrap to make a lightmap "
+                "layout automatically");
+  if (options.width <= 0 || options.height <= 0 || options.supersample <= 0)
+    throw Error(ErrorCode::internal, "texel_points: bad resolution or supersample");
+  if (tri.source_corners.size() != tri.triangles.size())
+    throw Error(ErrorCode::internal, "texel_points: the triangulation has no source corners");
+
+  // The steps in order: triangles in texel space (UVs through the source
+  // corners), their normals and footprints, charts and seams, the covered
+  // texels, a point per sample, then the texel and sample neighbourhoods.
+  TexelPoints out;
+  out.width = options.width, out.height = options.height, out.supersample = options.supersample;
+  out.stats.corners_outside_unit = count_corners_outside_unit(mesh);
+
+  std::vector<UvTriangle> uvt = uv_triangles(mesh, tri, out.width, out.height, out.stats);
+  out.triangle_normal = oriented_triangle_normals(mesh, tri, vertex_normals);
+  std::vector<float> footprint = texel_footprints(mesh, tri, uvt);
+  std::vector<uint32_t> weld = weld_by_position(mesh);
+  Charts charts = find_charts(mesh, tri, uvt, weld, out.stats);
+
+  std::vector<uint64_t> pairs = rasterise_triangles(uvt, out.width, out.height);
+  std::vector<size_t> group = group_pairs_by_texel(pairs, out);
+  const SampleSurface surface{mesh, tri, vertex_normals, out.triangle_normal, footprint, frame, options.normals};
+  place_samples(surface, uvt, charts.chart_of, pairs, group, out);
+
+  std::vector<uint64_t> links = texel_links(tri, uvt, weld, charts.seams, out);
+  link_samples(links, out.texels.size(), out.samples_per_texel(), out.points);
   return out;
 }
 
-std::vector<uint8_t> mark_texels_inside(const TracedScene& scene, const Triangulation& tri,
-                                        const std::vector<Vec3f>& vertex_normals, TexelPoints& tp, int rays) {
-  // Orientation of the scene's triangles: the mesh is not at hand, so use the
-  // local positions of the scene (same vertex order).
-  const std::vector<Vec3f>& local = scene.local_positions();
-  std::vector<Vec3f> tri_normal(tri.triangles.size());
-  for (size_t t = 0; t < tri.triangles.size(); ++t) {
-    const auto& v = tri.triangles[t];
-    Vec3f n = cross(local[v[1]] - local[v[0]], local[v[2]] - local[v[0]]);
-    Vec3f s = vertex_normals[v[0]] + vertex_normals[v[1]] + vertex_normals[v[2]];
-    tri_normal[t] = dot(n, s) < 0 ? -n : n;
-  }
+std::vector<uint8_t> mark_texels_inside(const TracedScene& scene, TexelPoints& tp, int rays) {
+  const std::vector<Vec3f>& front = tp.triangle_normal;
   const size_t N = tp.texels.size(), K = tp.samples_per_texel();
   std::vector<uint8_t> inside(N, 0);
   const float radius = scene.frame().radius;
@@ -467,7 +566,7 @@ std::vector<uint8_t> mark_texels_inside(const TracedScene& scene, const Triangul
       scene.intersect(batch.data(), size_t(rays), t_hit.data(), hit.data());
       int back = 0;
       for (int i = 0; i < rays; ++i)
-        if (hit[size_t(i)] != UINT32_MAX && dot(batch[size_t(i)].direction, tri_normal[hit[size_t(i)]]) > 0) ++back;
+        if (hit[size_t(i)] != UINT32_MAX && hits_back_face(batch[size_t(i)].direction, front[hit[size_t(i)]])) ++back;
       inside[g] = 2 * back > rays;
     }
   });

@@ -56,23 +56,34 @@ struct TexelPoints {
   // Spacing: the texel footprint in world units.
   SamplePoints points;
   std::vector<uint32_t> sample_triangle;  // per sample: triangle index of the triangulation
+  // Per triangle of the triangulation: its unit normal turned to its front,
+  // the side its vertex normals point to (their sum; the winding's side when
+  // they sum to zero); zero for a triangle of zero area. The face normal of
+  // TexelNormals::face, and what the inside test calls a back face.
+  std::vector<Vec3f> triangle_normal;
   TexelStats stats;
 
   size_t samples_per_texel() const { return size_t(supersample) * size_t(supersample); }
 };
 
 // Builds the texel samples. `triangulation` must be triangulate(mesh) (the
-// triangle order of the traced scene); `vertex_normals` one per vertex.
-// Throws aobox::Error (invalid_input) when the mesh has no texture coordinates.
+// triangle order of the traced scene); each triangle's UVs are read through
+// its source corners. `vertex_normals` one per vertex. Throws aobox::Error
+// (invalid_input) when the mesh has no texture coordinates.
 TexelPoints texel_points(const Mesh& mesh, const Triangulation& triangulation, const std::vector<Vec3f>& vertex_normals,
                          const SceneFrame& frame, const TexelOptions& options);
 
-// Marks covered texels whose sample point lies inside other geometry: of
-// `rays` directions over the sphere, more than half hit a back face (the side
-// opposite the triangle's normal, oriented by the vertex normals). Returns one
-// byte per covered texel (1 = inside) and sets points.stats.inside_texels.
-std::vector<uint8_t> mark_texels_inside(const TracedScene& scene, const Triangulation& triangulation,
-                                        const std::vector<Vec3f>& vertex_normals, TexelPoints& points, int rays = 16);
+// Marks covered texels whose sample point lies inside other geometry. From
+// the texel's sample nearest its centre (points.points, in the scene's local
+// frame), offset along its normal, `rays` rays of unbounded length go in
+// cosine-distributed directions over the hemisphere of that normal (one
+// Hammersley set, the same for every texel); the texel is inside when more
+// than half of them hit a triangle from behind (moving along its
+// points.triangle_normal). A texel whose sample has no normal is never
+// inside. `scene` must be built from the triangulation of texel_points.
+// Returns one byte per covered texel (1 = inside) and sets
+// points.stats.inside_texels.
+std::vector<uint8_t> mark_texels_inside(const TracedScene& scene, TexelPoints& points, int rays = 16);
 
 // The points listed in `keep` (ascending), with neighbours remapped (those
 // not kept dropped).
