@@ -1,13 +1,15 @@
-// run_lightmap_bake: load -> (subdivide) -> (unwrap) -> check -> build ->
-// texel points -> inside test -> bake -> fill, pad -> write.
+// run_lightmap_bake: prepare_input (load -> (subdivide) -> (unwrap) -> check
+// -> build -> texel points -> inside test) -> bake -> fill, pad -> write.
 #include <fmt/core.h>
 
 #include <cmath>
 
 #include "bake/bake_job.h"
+#include "bake/prepare_input.h"
 #include "cache/texel_gather.h"
 #include "core/error.h"
 #include "core/parallel.h"
+#include "core/path.h"
 #include "core/timer.h"
 #include "mesh/mesh_io.h"
 #include "output/atomic_file.h"
@@ -17,12 +19,8 @@
 namespace aobox {
 
 std::string unwrapped_mesh_path(const std::string& lightmap_path) {
-  size_t slash = lightmap_path.find_last_of('/');
-  size_t dot = lightmap_path.find_last_of('.');
-  std::string stem = (dot == std::string::npos || (slash != std::string::npos && dot < slash))
-                         ? lightmap_path
-                         : lightmap_path.substr(0, dot);
-  return stem + "_unwrapped.obj";
+  PathParts parts = split_path(lightmap_path);
+  return parts.folder + parts.stem + "_unwrapped.obj";
 }
 
 std::string lightmap_warning_summary(const LightmapStats& s) {
@@ -83,10 +81,8 @@ LightmapSamples build_lightmap_samples(const Mesh& mesh, const std::vector<Vec3f
   Stopwatch inside_clock;
   s.inside_tested = !lazy_inside || lo.inside_rays <= 0;
   s.inside_rays = lo.inside_rays;
-  if (!s.inside_tested) s.vertex_normals = normals;
-  s.inside = lo.inside_rays > 0 && !lazy_inside
-                 ? mark_texels_inside(*s.scene, s.triangulation, normals, s.texels, lo.inside_rays)
-                 : std::vector<uint8_t>(s.texels.texels.size(), 0);
+  s.inside = lo.inside_rays > 0 && !lazy_inside ? mark_texels_inside(*s.scene, s.texels, lo.inside_rays)
+                                                : std::vector<uint8_t>(s.texels.texels.size(), 0);
   stats.seconds_inside = inside_clock.seconds();
   const size_t K = s.texels.samples_per_texel();
   std::vector<uint32_t> keep;
@@ -124,8 +120,8 @@ std::vector<uint8_t> inside_of_texels(const LightmapSamples& samples, const std:
     for (size_t k = 0; k < K; ++k) keep.push_back(samples.first_sample[g] + uint32_t(k));
   }
   subset.points = subset_points(samples.points, keep);
-  return mark_texels_inside(*samples.scene, samples.triangulation, samples.vertex_normals, subset,
-                            samples.inside_rays);
+  subset.triangle_normal = samples.texels.triangle_normal;
+  return mark_texels_inside(*samples.scene, subset, samples.inside_rays);
 }
 
 }  // namespace
@@ -210,24 +206,19 @@ BakeSummary run_lightmap_bake(const BakeJob& job) {
   summary.threads = limit.threads();
   LightmapStats& ls = summary.lightmap;
 
+  PreparedInput in = prepare_input({job.input, job.subdivision, lo, job.method == BakeMethod::cache});
+  Mesh& mesh = in.mesh;  // restored to the file's units before writing
+  const std::vector<Vec3f>& normals = in.normals;
+  LightmapSamples& samples = in.lightmap_samples;
+  summary.unit = in.unit;
+  summary.check = in.check;
+  summary.subdivision = std::move(in.subdivision);
+  ls = std::move(in.lightmap);
+  summary.seconds.load = in.seconds.load;
+  summary.seconds.subdivide = in.seconds.subdivide;
+  summary.seconds.build = in.seconds.build;
+
   Stopwatch clock;
-  Mesh mesh = read_mesh(job.input);
-  summary.unit = to_unit_frame(mesh, job.input);
-  if (job.subdivision.levels > 0) {
-    Stopwatch subdivide_clock;
-    mesh = subdivide(mesh, job.subdivision, &summary.subdivision, job.input);
-    summary.seconds.subdivide = subdivide_clock.seconds();
-  }
-  mesh = lightmap_layout(std::move(mesh), job.input, lo, ls);
-  std::vector<Vec3f> normals;
-  summary.check = check_mesh(mesh, &normals);
-  summary.seconds.load = clock.seconds() - summary.seconds.subdivide;
-
-  clock.restart();
-  LightmapSamples samples = build_lightmap_samples(mesh, normals, lo, ls, job.method == BakeMethod::cache);
-  summary.seconds.build = clock.seconds();
-
-  clock.restart();
   std::vector<float> accessibility;
   if (job.method == BakeMethod::cache) {
     CacheOptions cache = job.cache;

@@ -58,9 +58,8 @@ struct LightmapSamples {
   // Per covered texel: its first sample in `points`, or UINT32_MAX when it has none.
   std::vector<uint32_t> first_sample;
   // Lazy inside test (the cache): every texel has samples, and the bake tests
-  // only the texels it computes, with these (vertex normals of the mesh).
+  // only the texels it computes, with this many rays each.
   bool inside_tested = true;
-  std::vector<Vec3f> vertex_normals;
   int inside_rays = 16;
 };
 

@@ -10,9 +10,11 @@
 #include <cstdlib>
 #include <limits>
 
+#include "bake/prepare_input.h"
 #include "cache/cache_option_table.h"
 #include "core/error.h"
 #include "core/parallel.h"
+#include "core/path.h"
 #include "core/sampling.h"
 #include "core/timer.h"
 #include "mesh/mesh_check.h"
@@ -44,13 +46,12 @@ std::string hex16(uint64_t v) {
   return buf;
 }
 
-std::string stem_of(const std::string& path) {
-  size_t slash = path.find_last_of('/');
-  std::string name = slash == std::string::npos ? path : path.substr(slash + 1);
-  size_t dot = name.find_last_of('.');
-  if (dot != std::string::npos && dot > 0) name.resize(dot);
+// The mesh's stem with every character but letters, digits, '-' and '_'
+// replaced by '_', for a file name in the reference cache.
+std::string safe_stem(const std::string& path) {
   std::string safe;
-  for (char c : name) safe += (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_') ? c : '_';
+  for (char c : split_path(path).stem)
+    safe += (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_') ? c : '_';
   return safe.empty() ? "mesh" : safe;
 }
 
@@ -93,18 +94,16 @@ ProgressCallback labelled(const ProgressCallback& progress, const std::string& l
 // its samples, texels inside geometry filled from their neighbours, as the
 // bake writes them and `aobox compare` reads them (see sweep.h).
 struct SweepSamples {
-  std::unique_ptr<TracedScene> vertex_scene;  // vertex sweeps
-  SamplePoints vertex_points;
-  LightmapSamples lightmap;  // lightmap sweeps
-  bool texels = false;
+  const PreparedInput& in;
+  const bool texels;
+  const LightmapSamples& lightmap;  // lightmap sweeps
 
-  const TracedScene& scene() const { return texels ? *lightmap.scene : *vertex_scene; }
-  const SamplePoints& points() const { return texels ? lightmap.points : vertex_points; }
-  size_t units() const { return texels ? lightmap.texels.texels.size() : vertex_points.size(); }
+  explicit SweepSamples(const PreparedInput& prepared)
+      : in(prepared), texels(prepared.texels), lightmap(prepared.lightmap_samples) {}
+  const TracedScene& scene() const { return in.scene(); }
+  const SamplePoints& points() const { return in.points(); }
+  size_t units() const { return texels ? lightmap.texels.texels.size() : in.points().size(); }
   size_t samples_per_unit() const { return texels ? lightmap.texels.samples_per_texel() : 1; }
-
-  // One value per unit from one value per point.
-  LightmapSamples lazy_lightmap;  // lightmap sweeps with cache runs: built as `bake --method cache` builds them
 
   // One value per unit from one value per point (of `of`, the lightmap's samples by default).
   std::vector<float> unit_values(std::vector<float> point_values, const LightmapSamples* of = nullptr) const {
@@ -266,46 +265,35 @@ SweepResult run_sweep(const SweepOptions& options) {
   r.subdivide_levels = options.subdivision.levels;
 
   // Load (and subdivide) once, build once.
-  Stopwatch clock;
-  Mesh mesh = read_mesh(options.mesh_path);
-  const UnitFrame unit = to_unit_frame(mesh, options.mesh_path);
-  if (options.subdivision.levels > 0) {
-    Stopwatch subdivide_clock;
-    mesh = subdivide(mesh, options.subdivision, nullptr, options.mesh_path);
-    r.subdivide_seconds = subdivide_clock.seconds();
-  }
-  SweepSamples samples;
-  samples.texels = options.lightmap.texels > 0;
-  if (samples.texels) mesh = lightmap_layout(std::move(mesh), options.mesh_path, options.lightmap, r.lightmap);
-  // Vertex sweeps take the one-rings from the check too; lightmap sweeps make no vertex points.
-  std::vector<Vec3f> normals;
-  VertexRings rings;
-  MeshCheck check = check_mesh(mesh, &normals, samples.texels ? nullptr : &rings);
-  r.load_seconds = clock.seconds() - r.subdivide_seconds;
-  r.vertices = check.vertices;
-  r.faces = check.faces;
-  r.triangles = check.triangles;
-  r.diagonal = unit.to_file(check.bounds.diagonal());
-  const double unit_distance = options.distance.fraction_of_diagonal ? options.distance.resolve(check.bounds.diagonal())
-                                                                     : unit.to_unit(options.distance.value);
+  const PreparedInput in = prepare_input({options.mesh_path, options.subdivision, options.lightmap});
+  const SweepSamples samples(in);
+  const UnitFrame& unit = in.unit;
+  r.load_seconds = in.seconds.load;
+  r.subdivide_seconds = in.seconds.subdivide;
+  r.build_seconds = in.seconds.build;
+  r.vertices = in.check.vertices;
+  r.faces = in.check.faces;
+  r.triangles = in.check.triangles;
+  r.diagonal = unit.to_file(in.check.bounds.diagonal());
+  const double unit_distance = options.distance.fraction_of_diagonal
+                                   ? options.distance.resolve(in.check.bounds.diagonal())
+                                   : unit.to_unit(options.distance.value);
   r.max_distance = unit.to_file(unit_distance);
-
-  clock.restart();
   if (samples.texels) {
-    samples.lightmap = build_lightmap_samples(mesh, normals, options.lightmap, r.lightmap);
+    r.lightmap = in.lightmap;
     r.inside_rays_traced = uint64_t(options.lightmap.inside_rays) * samples.units();
-  } else {
-    samples.vertex_scene = TracedScene::build(mesh, triangulate(mesh));
-    samples.vertex_points = vertex_points(mesh, normals, samples.vertex_scene->frame(), std::move(rings));
   }
-  r.build_seconds = clock.seconds();
+  Stopwatch clock;
+  // Cache runs of a lightmap bake the samples `bake --method cache` builds:
+  // without the inside test, which their bake runs on the texels it computes.
+  LightmapSamples lazy_lightmap;
   double lazy_build_seconds = -1;
   if (samples.texels && !options.cache_configs.empty()) {
-    clock.restart();
     LightmapStats lazy_stats;
-    samples.lazy_lightmap = build_lightmap_samples(mesh, normals, options.lightmap, lazy_stats, true);
+    lazy_lightmap = build_lightmap_samples(in.mesh, in.normals, options.lightmap, lazy_stats, true);
     lazy_build_seconds = clock.seconds();
   }
+  clock.restart();
   const TracedScene& scene = samples.scene();
   const SamplePoints& points = samples.points();
   r.points = points.size();
@@ -329,7 +317,7 @@ SweepResult run_sweep(const SweepOptions& options) {
     } else {
       description = reference_key_description(options, hash_file_content(options.mesh_path));
       r.reference_key = hex16(hash_text(description));
-      r.reference_path = folder + "/reference-" + stem_of(options.mesh_path) + "-" + r.reference_key + ".bin";
+      r.reference_path = folder + "/reference-" + safe_stem(options.mesh_path) + "-" + r.reference_key + ".bin";
       CachedReference cached;
       std::string problem;
       if (read_cached_reference(r.reference_path, description, r.units, cached, &problem)) {
@@ -459,7 +447,7 @@ SweepResult run_sweep(const SweepOptions& options) {
     ProgressCallback progress = labelled(options.progress, "cache " + run.label);
     CacheStats stats;
     if (samples.texels) {
-      LightmapSamples& lazy = samples.lazy_lightmap;
+      LightmapSamples& lazy = lazy_lightmap;
       run.build_seconds = lazy_build_seconds;
       timed(
           run,
