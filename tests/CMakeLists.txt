@@ -17,6 +17,7 @@ endfunction()
 
 aobox_test(test_sampling)
 aobox_test(test_mesh)
+aobox_test(test_dialects)
 aobox_test(test_closed_forms)
 aobox_test(test_cli)
 add_dependencies(test_cli aobox)

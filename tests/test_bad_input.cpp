@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <limits>
@@ -143,7 +144,8 @@ TEST_F(BadInput, TruncatedFiles) {
   expect_invalid("header_cut.ply", ply.substr(0, ply.find("end_header") - 3), "truncated or corrupt");
   expect_invalid("upper_magic.ply", "PLY\nformat ascii\n\0\0es f", "format line is not 'format ascii 1.0'");
   expect_invalid("no_magic.ply", "element vertex 3\n", "does not start with 'ply'");
-  expect_invalid("space_magic.ply", " ply\nformat ascii 1.0\ncomment seed\nelemen0t", "not a PLY header keyword");
+  // "elemen0t" is a header line without a keyword, read as a comment (issue 18).
+  expect_invalid("space_magic.ply", " ply\nformat ascii 1.0\ncomment seed\nelemen0t", "no end_header");
   expect_invalid("no_end_header.ply", kPlyAsciiHeader.substr(0, kPlyAsciiHeader.size() - 11), "no end_header");
   expect_invalid("vertices_cut.ply", kPlyAsciiHeader + "0 0 0\n1 0",
                  "PLY element 'vertex' ends at entry 1 of 3 (truncated)");
@@ -216,8 +218,9 @@ TEST_F(BadInput, AbsurdCountsInHeaders) {
   expect_invalid("property_first.ply", "ply\nformat ascii 1.0\nproperty float x\nelement face 1\nend_header\n3 0 1 2\n",
                  "a property before any element");
   // An unknown keyword or type made it loop forever (found by fuzz/fuzz_load_bake).
+  // A line without a keyword is now a comment to aobox's own reader (issue 18).
   expect_invalid("bad_keyword.ply", "ply\nformat ascii 1.0\nelement vertex 3\npro`erty float x\nend_header\n",
-                 "'pro`erty' is not a PLY header keyword");
+                 "PLY element 'vertex' has no x, y and z properties");
   expect_invalid("bad_version.ply", "ply\nformat ascii \xcd\xcd" "1.0\nelement vertex 3\nend_header\n",
                  "format line is not 'format ascii 1.0'");
   expect_invalid("long_version.ply",
@@ -328,4 +331,73 @@ TEST_F(BadInput, InfoOnBadInput) {
   expect_clean_failure("info " + big, 3, big, "claims 1000000000000 entries", big);
   std::string random = input("random.stl", std::string(300, '\x7f'));
   expect_clean_failure("info " + random, 3, random, "", random);
+}
+
+// Issue 18: outputs that wrote over each other with exit 0. Refused before
+// anything is read, under any spelling of the path, with nothing left behind.
+TEST_F(BadInput, OutputsNamingTheSameFile) {
+  std::string in = input("t.obj", kTriangleObj + "f 1 2 3\n");
+  std::string out = out_dir + "/o.ply";
+  expect_clean_failure("bake " + in + " -o " + out + " --report " + out, 1, out, "--report and -o name the same file",
+                       in);
+  expect_clean_failure("bake " + in + " -o " + out + " --report " + out_dir + "/../out/./o.ply", 1, "o.ply",
+                       "name the same file", in);
+  expect_clean_failure("bake " + in + " -o " + out + " --method cache --cache-view " + out, 1, out,
+                       "--cache-view and -o name the same file", in);
+  std::string view = out_dir + "/v.ply";
+  expect_clean_failure("bake " + in + " -o " + out + " --method cache --cache-view " + view + " --report " + view, 1,
+                       view, "--report and --cache-view name the same file", in);
+  // And when the output already exists: it is left as it was.
+  aobox::test::write_text(out, "keep");
+  CliRun r = run("bake " + in + " -o " + out + " --report " + out + " -q");
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_EQ(slurp(out), "keep");
+}
+
+TEST_F(BadInput, CacheViewWithTexelsIsAUsageError) {
+  std::string in = input("t.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n");
+  expect_clean_failure("bake " + in + " -o " + out_dir + "/o.exr --texels 8 --method cache --cache-view " + out_dir +
+                           "/v.ply",
+                       1, "", "--cache-view colours a vertex bake's mesh; with --texels there is none", in);
+}
+
+TEST_F(BadInput, AsciiStlCutMidFacet) {
+  const std::string facet =
+      "facet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\n";
+  std::string whole = "solid t\n" + facet + facet + "endsolid t\n";
+  std::string cut = whole.substr(0, whole.rfind("vertex 0 1 0"));
+  expect_invalid("cut_mid_facet.stl", cut, "ends inside a facet after 1 whole facets (truncated)");
+  expect_invalid("no_endsolid.stl", "solid t\n" + facet, "ends without endsolid after 1 whole facets (truncated)");
+}
+
+TEST_F(BadInput, OutputLimitsCheckedBeforeTheBake) {
+  // One polygon of 100 000 corners: PLY counts a face's corners in a uchar.
+  // At 65536 rays a vertex the bake would take minutes, so a failure within
+  // the test's time shows the check comes first.
+  std::string obj;
+  std::string face = "f";
+  for (int k = 0; k < 100000; ++k) {
+    double t = 2 * M_PI * k / 100000;
+    obj += "v " + std::to_string(std::cos(t)) + " " + std::to_string(std::sin(t)) + " 0\n";
+    face += " " + std::to_string(k + 1);
+  }
+  std::string in = input("disc.obj", obj + face + "\n");
+  expect_clean_failure("bake " + in + " -o " + out_dir + "/o.ply --rays 65536", 2, out_dir + "/o.ply",
+                       "face 0 has 100000 corners, PLY faces have at most 255 (write .obj instead)", in);
+}
+
+TEST_F(BadInput, NanNormalsInPlyReplacedWithAWarning) {
+  std::string ply = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                    "property float nx\nproperty float ny\nproperty float nz\nelement face 1\n"
+                    "property list uchar int vertex_indices\nend_header\n"
+                    "0 0 0 0 0 1\n1 0 0 nan nan nan\n0 1 0 0 0 1\n3 0 1 2\n";
+  std::string in = input("nan_normals.ply", ply);
+  std::string out = out_dir + "/o.ply";
+  CliRun r = run("bake " + in + " -o " + out + " --rays 4");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("aobox warning: " + in + ": 1 unusable file normal replaced by a computed one"),
+            std::string::npos)
+      << r.err;
+  EXPECT_TRUE(aobox::test::file_exists(out));
+  EXPECT_EQ(slurp(in), ply);
 }

@@ -83,7 +83,7 @@ TEST_F(Cli, BakesPlyReadBackWithAoAndColours) {
       sum += a;
       dark += a < 0.7f;
       auto c = b.mesh.color(v);
-      EXPECT_EQ(c[0], aobox::accessibility_to_byte(a));
+      EXPECT_EQ(c[0], aobox::accessibility_to_srgb_byte(a));  // sRGB-encoded by default, as Blender reads it
       EXPECT_EQ(c[0], c[1]);
       EXPECT_EQ(c[1], c[2]);
     }
@@ -246,7 +246,7 @@ TEST_F(Cli, InfoPrintsCounts) {
   std::string cmd = std::string(AOBOX_BIN) + " info " + AOBOX_MESHES + "/cellar.obj --format json > " + err_file;
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   std::string j = slurp(err_file);
-  for (const char* key : {"\"vertices\": 816", "\"faces\": 272", "\"has_uvs\": true", "\"has_normals\": true",
+  for (const char* key : {"\"vertices\": 816", "\"faces\": 272", "\"has_uvs\": true", "\"has_file_normals\": true",
                           "\"duplicate_vertices\": 668", "\"components\": 272"})
     EXPECT_NE(j.find(key), std::string::npos) << key << "\n" << j;
 }

@@ -3,6 +3,7 @@
 #include <array>
 #include <cerrno>
 #include <cstdlib>
+#include <utility>
 
 #include "core/error.h"
 #include "core/parallel.h"
@@ -52,6 +53,7 @@ std::string warning_summary(const MeshCheck& c) {
       "vertices without a usable normal (baked over the whole sphere)");
   add(c.file_normals_replaced, "unusable file normal replaced by a computed one",
       "unusable file normals replaced by computed ones");
+  for (const std::string& note : c.read_notes) s += (s.empty() ? "" : ", ") + note;
   return s;
 }
 
@@ -78,7 +80,23 @@ std::vector<float> bake_points(const BakeJob& job, const TracedScene& scene, con
   return a;
 }
 
+// The outputs a job names, checked before anything is read: each a file of
+// its own (a report on -o overwrote the mesh), and --cache-view only where
+// there is a vertex bake to colour.
+void check_job_outputs(const BakeJob& job) {
+  if (!job.cache_view_path.empty() && job.lightmap.texels > 0)
+    throw Error(ErrorCode::usage,
+                "--cache-view colours a vertex bake's mesh; with --texels there is none (drop one of them)");
+  const std::pair<const char*, const std::string*> extra[] = {{"--report", &job.report_path},
+                                                              {"--cache-view", &job.cache_view_path}};
+  for (const auto& [option, path] : extra)
+    if (!path->empty()) ensure_distinct_outputs(job.output, *path, std::string(option) + " and -o");
+  if (!job.report_path.empty() && !job.cache_view_path.empty())
+    ensure_distinct_outputs(job.report_path, job.cache_view_path, "--report and --cache-view");
+}
+
 BakeSummary run_bake(const BakeJob& job) {
+  check_job_outputs(job);
   if (job.lightmap.texels > 0) return run_lightmap_bake(job);
   if (file_suffix(job.output) == "exr" || file_suffix(job.output) == "png")
     throw file_error(ErrorCode::usage, job.output, "a lightmap output needs --texels N (the lightmap resolution)");
@@ -114,6 +132,8 @@ BakeSummary run_bake(const BakeJob& job) {
   VertexRings rings;
   summary.check = check_mesh(mesh, &normals, &rings);
   summary.seconds.load = clock.seconds() - summary.seconds.subdivide;
+  check_mesh_fits_format(job.output, mesh);  // before the bake, not after it
+  if (!job.cache_view_path.empty()) check_mesh_fits_format(job.cache_view_path, mesh);
 
   clock.restart();
   std::unique_ptr<TracedScene> scene = TracedScene::build(mesh, triangulate(mesh));
@@ -132,6 +152,7 @@ BakeSummary run_bake(const BakeJob& job) {
   clock.restart();
   MeshWriteOptions write_options;
   write_options.ascii = job.ascii;
+  write_options.linear_colours = job.linear_colours;
   write_options.comment = std::string("aobox ") + AOBOX_VERSION + " method=" + to_string(job.method) +
                           (job.method == BakeMethod::cache
                                ? " box-size=" + std::to_string(job.cache.box_size) +

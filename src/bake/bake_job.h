@@ -41,6 +41,7 @@ struct BakeJob {
   DistanceSpec distance;
   int threads = 0;                // 0 = all hardware threads
   bool ascii = false;
+  bool linear_colours = false;    // mesh output: grey colours = ao itself (default: sRGB-encoded ao)
   SubdivisionOptions subdivision; // applied right after loading; levels 0 = off
   LightmapOptions lightmap;       // texels > 0: a lightmap bake, output .exr or .png
   ProgressCallback progress;      // may be empty

@@ -56,7 +56,7 @@ std::string bake_report_json(const BakeJob& job, const BakeSummary& s) {
                {"components", c.components},
                {"boundary_edges", c.boundary_edges},
                {"has_file_normals", c.has_file_normals},
-               {"has_texcoords", c.has_texcoords},
+               {"has_uvs", c.has_texcoords},
                {"bounds_min", {c.bounds.lo.x, c.bounds.lo.y, c.bounds.lo.z}},
                {"bounds_max", {c.bounds.hi.x, c.bounds.hi.y, c.bounds.hi.z}},
                {"warnings",
@@ -65,7 +65,8 @@ std::string bake_report_json(const BakeJob& job, const BakeSummary& s) {
                  {"unreferenced_vertices", c.unreferenced_vertices},
                  {"non_manifold_edges", c.non_manifold_edges},
                  {"vertices_without_normal", c.vertices_without_normal},
-                 {"file_normals_replaced", c.file_normals_replaced}}}};
+                 {"file_normals_replaced", c.file_normals_replaced},
+                 {"read_notes", c.read_notes}}}};
   j["rays_traced"] = s.rays_traced;
   // The malloc tunables the bake ran with: the CLI asks for transparent huge
   // pages and for freed memory to be kept (tools/aobox/malloc_tunables.cpp),

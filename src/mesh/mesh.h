@@ -29,6 +29,11 @@ struct Mesh {
   std::vector<Vec2f> texcoords;
   std::vector<int32_t> corner_texcoord;
 
+  // Where the reader read the file other than by the letter of its format,
+  // one phrase each ("1 PLY header line without a keyword read as a
+  // comment"); summarised in the warning line.
+  std::vector<std::string> read_notes;
+
   size_t vertex_count() const { return positions.size(); }
   size_t face_count() const { return face_offsets.size() - 1; }
   size_t corner_count() const { return face_vertices.size(); }

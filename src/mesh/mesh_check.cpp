@@ -226,6 +226,7 @@ MeshCheck check_mesh(const Mesh& mesh, std::vector<Vec3f>* normals_out, VertexRi
   c.bounds = mesh.bounds();
   c.has_file_normals = mesh.has_file_normals();
   c.has_texcoords = mesh.has_texcoords();
+  c.read_notes = mesh.read_notes;
 
   for (size_t f = 0; f < mesh.face_count(); ++f) {
     uint32_t n = mesh.face_size(f);

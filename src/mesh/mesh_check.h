@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstddef>
+#include <string>
 #include <vector>
 
 #include "mesh/mesh.h"
@@ -29,10 +30,11 @@ struct MeshCheck {
   size_t non_manifold_edges = 0;    // edges shared by more than two faces
   size_t vertices_without_normal = 0;  // no usable normal from the file nor from the faces
   size_t file_normals_replaced = 0;    // unusable file normals replaced by computed ones
+  std::vector<std::string> read_notes; // Mesh::read_notes: how a dialect of the format was read
 
   size_t warning_count() const {
     return degenerate_faces + duplicate_vertices + unreferenced_vertices + non_manifold_edges +
-           vertices_without_normal + file_normals_replaced;
+           vertices_without_normal + file_normals_replaced + read_notes.size();
   }
 };
 

@@ -1,5 +1,9 @@
 // Adapter: OpenMesh's file readers -> aobox::Mesh.
 //
+// Every file is pre-scanned first (prescan.h, one library-free file per
+// format): OpenMesh reads it as it is, or a dialect normalised in memory, or
+// aobox's own PLY reader reads a dialect OpenMesh cannot.
+//
 // OpenMesh parses the formats; aobox receives the raw stream through its own
 // BaseImporter, so no halfedge structure is built. That matters: OpenMesh's
 // PolyMesh would silently duplicate vertices of non-manifold faces (changing
@@ -21,7 +25,7 @@
 
 #include "core/error.h"
 #include "mesh/mesh_io.h"
-#include "mesh/obj_vertex_lines.h"
+#include "mesh/prescan.h"
 
 namespace aobox {
 
@@ -253,467 +257,6 @@ class OpenMeshLogCapture {
   std::streambuf* saved_cerr_;
 };
 
-// OpenMesh's OBJ reader drops a `v` line whose numbers do not parse (nan,
-// inf, garbage), which would surface later as a misleading index error. On
-// that path only, find the first such line to name it.
-std::string find_bad_obj_vertex_line(const std::string& path) {
-  std::ifstream in(path);
-  std::string bad;
-  for_each_obj_vertex_line(in, [&](size_t number, std::istringstream& fields) {
-    std::string token;
-    int parsed = 0;
-    for (; parsed < 3 && fields >> token; ++parsed) {
-      char* end = nullptr;
-      double value = std::strtod(token.c_str(), &end);
-      if (end != token.c_str() + token.size()) {
-        bad = "line " + std::to_string(number) + ": vertex coordinate '" + token + "' is not a number";
-        return false;
-      }
-      if (!std::isfinite(value)) {
-        bad = "line " + std::to_string(number) + ": vertex has a non-finite coordinate (" + token + ")";
-        return false;
-      }
-    }
-    if (parsed < 3) {
-      bad = "line " + std::to_string(number) + ": vertex has fewer than 3 coordinates";
-      return false;
-    }
-    return true;
-  });
-  return bad;
-}
-
-// True when strtod reads all of `token` and the value is finite.
-bool is_finite_number(const std::string& token) {
-  char* end = nullptr;
-  double value = std::strtod(token.c_str(), &end);
-  return !token.empty() && end == token.c_str() + token.size() && std::isfinite(value);
-}
-
-// True when `t` is one whole decimal number as std::istream reads it,
-// finite, and for an integer within 32 bits: [+-]digits, or with a fraction
-// and an exponent when not `integer`. Words a stream would split ("0+0" is
-// 0 and +0, "0x10" is 0 and x10) or fail on (inf, nan, 1e999) are not.
-bool is_stream_number(const std::string& t, bool integer) {
-  size_t i = 0, n = t.size(), digits = 0;
-  auto digit = [&](size_t k) { return k < n && std::isdigit(static_cast<unsigned char>(t[k])); };
-  if (i < n && (t[i] == '+' || t[i] == '-')) ++i;
-  for (; digit(i); ++i) ++digits;
-  if (integer) {
-    if (digits == 0 || i != n) return false;
-    long long value = std::strtoll(t.c_str(), nullptr, 10);
-    return digits <= 10 && value >= INT32_MIN && value <= INT32_MAX;
-  }
-  if (i < n && t[i] == '.')
-    for (++i; digit(i); ++i) ++digits;
-  if (digits == 0) return false;
-  if (i < n && (t[i] == 'e' || t[i] == 'E')) {
-    ++i;
-    if (i < n && (t[i] == '+' || t[i] == '-')) ++i;
-    if (!digit(i)) return false;
-    while (digit(i)) ++i;
-  }
-  return i == n && std::isfinite(std::strtod(t.c_str(), nullptr));
-}
-
-// Bytes of a PLY scalar type; 0 for a name PLY does not define.
-int ply_type_bytes(const std::string& t) {
-  if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
-  if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
-  if (t == "int" || t == "uint" || t == "int32" || t == "uint32" || t == "float" || t == "float32") return 4;
-  if (t == "double" || t == "float64") return 8;
-  return 0;
-}
-
-// Reads a file in blocks, counting what it consumed.
-class ByteReader {
- public:
-  explicit ByteReader(std::istream& in) : in_(in), buffer_(size_t(1) << 16) {}
-  // Copies the next n bytes to `out` (or skips them when out is null); false at the end of the file.
-  bool read(char* out, uint64_t n) {
-    while (n > 0) {
-      if (pos_ == size_ && !fill()) return false;
-      size_t k = size_t(std::min<uint64_t>(n, size_ - pos_));
-      if (out) {
-        std::memcpy(out, buffer_.data() + pos_, k);
-        out += k;
-      }
-      pos_ += k;
-      consumed_ += k;
-      n -= k;
-    }
-    return true;
-  }
-  uint64_t consumed() const { return consumed_; }
-
- private:
-  bool fill() {
-    in_.read(buffer_.data(), std::streamsize(buffer_.size()));
-    size_ = size_t(in_.gcount());
-    pos_ = 0;
-    return size_ > 0;
-  }
-  std::istream& in_;
-  std::vector<char> buffer_;
-  size_t pos_ = 0, size_ = 0;
-  uint64_t consumed_ = 0;
-};
-
-// OpenMesh's PLY reader trusts the file's counts and loops, growing memory,
-// wherever one is absurd: an element count that does not fit in 32 bits or
-// is not a number ("element vertex 1000000000000": 4.8 GB in a minute, in
-// the header parser), a header cut off before end_header ("Unsupported entry
-// type" printed millions of times), a face list of -1 or 1e8 entries (4 GB,
-// found by fuzz/fuzz_load_bake), a property before any element (segfault). So aobox walks the file's structure first,
-// ascii or binary, and names the first element entry that does not fit in
-// the file.
-void check_ply(const std::string& path, uint64_t file_bytes) {
-  struct Property {
-    bool list = false;
-    int count_bytes = 0, item_bytes = 0;  // item_bytes: the scalar's size for a non-list
-    bool count_signed = false;
-    bool item_integer = false;  // the scalar (or list item) is an integer type
-  };
-  struct Element {
-    std::string name;
-    uint64_t count = 0;
-    std::vector<Property> properties;
-  };
-  auto fail = [&](const std::string& problem) { throw file_error(ErrorCode::invalid_input, path, problem); };
-  std::ifstream in(path, std::ios::binary);
-  std::string line, format;
-  // The magic word as OpenMesh finds it: after any whitespace, in any case
-  // (" ply" and "PLY" are PLY to it, and its header parser looped on both:
-  // found by fuzz/fuzz_load_bake). A .ply file without it is refused here.
-  char magic[3] = {};
-  in >> std::ws;
-  in.read(magic, 3);
-  std::string word(magic, size_t(std::max<std::streamsize>(in.gcount(), 0)));
-  std::transform(word.begin(), word.end(), word.begin(), [](unsigned char ch) { return char(std::tolower(ch)); });
-  if (word != "ply") fail("does not start with 'ply' (not a PLY file)");
-  std::getline(in, line);  // the rest of the magic line
-  std::vector<Element> elements;
-  bool ended = false;
-  // A header is a few hundred bytes: end_header must come within 1 MiB.
-  constexpr size_t kMaxHeaderBytes = size_t(1) << 20;
-  size_t line_number = 1;
-  for (size_t read = size_t(std::max<std::streamoff>(in.tellg(), 0)); read < kMaxHeaderBytes && std::getline(in, line);
-       read += line.size() + 1) {
-    ++line_number;
-    std::istringstream fields(line);
-    std::string keyword, a, b, c, d, extra;
-    fields >> keyword >> a >> b >> c >> d >> extra;
-    // Tokens on the line: OpenMesh reads the header as a stream of words, so
-    // a missing or extra word shifts everything after it (and then loops).
-    int words = keyword.empty() ? 0 : a.empty() ? 1 : b.empty() ? 2 : c.empty() ? 3 : d.empty() ? 4 : extra.empty() ? 5 : 6;
-    if (keyword == "end_header") {
-      ended = true;
-      break;
-    }
-    // OpenMesh's header parser loops forever on a keyword or a type it does
-    // not know, and dereferences the last element for a property line, a
-    // segfault before any element (both found by fuzz/fuzz_load_bake). PLY
-    // has no other keywords or types, so anything else is corrupt.
-    auto header_error = [&](const std::string& problem) {
-      fail("PLY header line " + std::to_string(line_number) + ": " + problem + " (corrupt)");
-    };
-    if (keyword.empty() || keyword == "comment" || keyword == "obj_info") continue;
-    if (keyword == "format") {
-      format = a;
-      if (format != "ascii" && format != "binary_little_endian" && format != "binary_big_endian")
-        header_error("format '" + format + "' is not ascii, binary_little_endian or binary_big_endian");
-      // The version too: a 90-digit one overflows OpenMesh's float and fails
-      // its stream (another loop, found by fuzz/fuzz_load_bake). PLY is 1.0.
-      if (words != 3 || !is_stream_number(b, false) || !(std::fabs(std::strtod(b.c_str(), nullptr)) < 100))
-        header_error("format line is not 'format " + format + " 1.0'");
-      continue;
-    }
-    if (keyword == "property") {
-      if (elements.empty()) header_error("a property before any element");
-      if (words != (a == "list" ? 5 : 3)) header_error("property line has " + std::to_string(words) + " words");
-      Property p;
-      p.list = a == "list";
-      const std::string& type = p.list ? c : a;
-      p.count_signed = b == "char" || b == "int8" || b == "short" || b == "int16" || b == "int" || b == "int32";
-      p.count_bytes = p.list ? ply_type_bytes(b) : 0;
-      p.item_bytes = ply_type_bytes(type);
-      p.item_integer = type.find("float") == std::string::npos && type != "double";
-      if (p.item_bytes == 0) header_error("property type '" + type + "' is not a PLY type");
-      if (p.list && (p.count_bytes == 0 || b.compare(0, 5, "float") == 0 || b == "double"))
-        header_error("list count type '" + b + "' is not a PLY integer type");
-      elements.back().properties.push_back(p);
-      continue;
-    }
-    if (keyword != "element") header_error("'" + keyword + "' is not a PLY header keyword");
-    if (words != 3) header_error("element line has " + std::to_string(words) + " words");
-    std::string count = b;
-    bool digits = !count.empty() && count.size() <= 19 &&
-                  std::all_of(count.begin(), count.end(), [](unsigned char ch) { return std::isdigit(ch); });
-    if (!digits) fail("PLY header: element '" + a + "' has count '" + count + "', not a number");
-    if (std::stoull(count) > file_bytes)
-      fail("PLY header: element '" + a + "' claims " + count + " entries, more than the file's " +
-           std::to_string(file_bytes) + " bytes can hold (truncated or corrupt)");
-    elements.push_back({a, std::stoull(count), {}});
-  }
-  if (!ended) fail("PLY header has no end_header (truncated or corrupt)");
-  auto truncated = [&](const Element& e, uint64_t entry) {
-    fail("PLY element '" + e.name + "' ends at entry " + std::to_string(entry) + " of " + std::to_string(e.count) +
-         " (truncated)");
-  };
-  auto bad_list = [&](const Element& e, uint64_t entry, const std::string& length) {
-    fail("PLY element '" + e.name + "' entry " + std::to_string(entry) + " has a list of " + length +
-         " entries, more than the rest of the file holds (corrupt)");
-  };
-  if (format == "ascii") {
-    // OpenMesh reads ascii PLY as a stream of numbers: every word must be one
-    // whole number of its property's kind, or the stream shifts (the fuzzer's
-    // "0+0" became a list of 4294967295 entries) or fails.
-    std::string token;
-    auto number = [&](const Element& e, uint64_t i, bool integer) {
-      if (!(in >> token)) truncated(e, i);
-      if (!is_stream_number(token, integer))
-        fail("PLY element '" + e.name + "' entry " + std::to_string(i) + ": '" + token + "' is not a finite " +
-             (integer ? "integer" : "number"));
-    };
-    for (const Element& e : elements)
-      for (uint64_t i = 0; i < e.count; ++i)
-        for (const Property& p : e.properties) {
-          if (!p.list) {
-            number(e, i, p.item_integer);
-            continue;
-          }
-          number(e, i, true);
-          long long n = std::strtoll(token.c_str(), nullptr, 10);
-          if (n < 0 || uint64_t(n) > file_bytes) bad_list(e, i, token);
-          for (long long k = 0; k < n; ++k) number(e, i, p.item_integer);
-        }
-    return;
-  }
-  if (format.empty()) fail("PLY header has no format line (corrupt)");
-  const bool swap = format == "binary_big_endian";  // x86: little-endian host
-  ByteReader data(in);
-  const uint64_t body_bytes = file_bytes - uint64_t(in.tellg());
-  for (const Element& e : elements)
-    for (uint64_t i = 0; i < e.count; ++i)
-      for (const Property& p : e.properties) {
-        if (!p.list) {
-          if (!data.read(nullptr, uint64_t(p.item_bytes))) truncated(e, i);
-          continue;
-        }
-        unsigned char raw[4] = {};
-        if (!data.read(reinterpret_cast<char*>(raw), uint64_t(p.count_bytes))) truncated(e, i);
-        if (swap) std::reverse(raw, raw + p.count_bytes);
-        uint32_t bits = 0;
-        std::memcpy(&bits, raw, 4);  // little-endian now; the unused high bytes are zero
-        int64_t n = int64_t(bits);
-        if (p.count_signed && (raw[p.count_bytes - 1] & 0x80))  // sign-extend
-          n = int64_t(bits) - (int64_t(1) << (8 * p.count_bytes));
-        if (n < 0 || uint64_t(n) * uint64_t(p.item_bytes) > body_bytes - data.consumed())
-          bad_list(e, i, std::to_string(n));
-        if (!data.read(nullptr, uint64_t(n) * uint64_t(p.item_bytes))) truncated(e, i);
-      }
-}
-
-
-// OpenMesh's OBJ reader drops a face line with fewer than 3 vertices without
-// a word ("f 1 2" vanished and the bake went on), and aborts the process on
-// a corner without a vertex index ("f /1 2 3": an assertion in OBJReader.cc,
-// found by fuzz/fuzz_load_bake). So one pass over the face lines checks
-// every corner (v, v/vt, v//vn or v/vt/vn, v a non-zero integer) and the
-// count before OpenMesh reads the file.
-std::string find_bad_obj_face_line(const std::string& path) {
-  std::ifstream in(path);
-  std::string line;
-  for (size_t number = 1; std::getline(in, line); ++number) {
-    // The keyword as OpenMesh reads it: the first word, after any whitespace
-    // (a form feed after 'f' counts, found by fuzz/fuzz_load_bake).
-    std::istringstream fields(line);
-    std::string token;
-    if (!(fields >> token) || token != "f") continue;
-    int corners = 0;
-    while (fields >> token && token[0] != '#') {
-      std::string index = token.substr(0, token.find('/'));
-      char* end = nullptr;
-      long value = std::strtol(index.c_str(), &end, 10);
-      if (index.empty() || end != index.c_str() + index.size() || value == 0)
-        return "line " + std::to_string(number) + ": face corner '" + token + "' has no vertex index";
-      ++corners;
-    }
-    if (corners < 3)
-      return "line " + std::to_string(number) + ": face has " + std::to_string(corners) +
-             " vertices (at least 3 needed)";
-  }
-  return {};
-}
-
-
-// Ascii OFF and PLY: a coordinate that is not a finite number ("nan", "inf",
-// garbage), or a file that ends early, derails OpenMesh's stream parser,
-// whose complaint is then about a face ("vertex index 1121975184 out of
-// range", "face 0 has 0 vertices"). Finds the vertex line at fault, or where
-// the file ends, to name it instead. Assumes one vertex and one face a line,
-// as every OFF and ascii PLY writer does. OFF is scanned before every read:
-// at the end of a file with fewer faces than its header claims, OpenMesh's
-// reader repeats the last face it read, and it trusts a face's vertex count.
-std::string find_bad_ascii_vertex_line(const std::string& path, const std::string& suffix) {
-  std::ifstream in(path, std::ios::binary);
-  std::string line;
-  size_t number = 0;
-  auto next_line = [&](bool skip_comments) {
-    while (std::getline(in, line)) {
-      ++number;
-      size_t first = line.find_first_not_of(" \t\r");
-      if (first == std::string::npos) continue;
-      if (skip_comments && line[first] == '#') continue;
-      return true;
-    }
-    return false;
-  };
-  uint64_t vertices = 0, faces = 0;
-  if (suffix == "off") {
-    // The header exactly: a keyword [ST][C][N]OFF, then three whole-number
-    // counts and nothing else, on one line or two. OpenMesh reads it as a
-    // stream of words and loops, growing memory, when they are not what it
-    // expects ("COFFp", "OFF0 0*": found by fuzz/fuzz_load_bake).
-    std::vector<std::string> words;
-    while (words.size() < 4 && next_line(true)) {
-      std::istringstream fields(line);
-      std::string word;
-      while (fields >> word) words.push_back(word);
-      if (words.size() >= 2 && words[1] == "BINARY")
-        // OpenMesh's binary OFF reader trusts its counts as the ascii one
-        // does, and its layout varies with the keyword's letters: refused.
-        return "binary OFF is not supported (convert it to ascii OFF or to PLY)";
-    }
-    const std::string keyword = words.empty() ? std::string() : words[0];
-    bool off_keyword = keyword.size() >= 3 && keyword.compare(keyword.size() - 3, 3, "OFF") == 0 &&
-                       keyword.find_first_not_of("STCN") == keyword.size() - 3;
-    if (!off_keyword) return "does not start with an OFF header ('" + keyword + "')";
-    // Plain digits, at most 19 of them (below 2^63): no sign, no overflow
-    // (std::stoull threw past the error handling on 70 digits: the fuzzer).
-    auto count = [](const std::string& word) {
-      return !word.empty() && word.size() <= 19 &&
-             std::all_of(word.begin(), word.end(), [](unsigned char ch) { return std::isdigit(ch); });
-    };
-    if (words.size() != 4 || !count(words[1]) || !count(words[2]) || !count(words[3]))
-      return "OFF header has no vertex, face and edge counts (truncated or corrupt)";
-    vertices = std::strtoull(words[1].c_str(), nullptr, 10);
-    faces = std::strtoull(words[2].c_str(), nullptr, 10);
-  } else {
-    bool ascii = false, in_vertex = false;
-    while (next_line(false)) {
-      std::istringstream fields(line);
-      std::string keyword, a, b;
-      fields >> keyword >> a >> b;
-      if (keyword == "format") ascii = a == "ascii";
-      if (keyword == "element") in_vertex = a == "vertex";
-      if (keyword == "element" && a == "vertex") vertices = std::strtoull(b.c_str(), nullptr, 10);
-      if (keyword == "element" && a == "face") faces = std::strtoull(b.c_str(), nullptr, 10);
-      if (keyword == "element" && a != "vertex" && !in_vertex && vertices == 0) return {};  // vertices not first
-      if (keyword == "end_header") break;
-    }
-    if (!ascii) return {};
-  }
-  for (uint64_t v = 0; v < vertices; ++v) {
-    if (!next_line(suffix == "off"))
-      return "ends after " + std::to_string(v) + " of " + std::to_string(vertices) + " vertices (truncated)";
-    std::istringstream fields(line);
-    std::string token;
-    int count = 0;
-    while (fields >> token && (suffix != "off" || token[0] != '#')) {
-      if (!is_finite_number(token))
-        return "line " + std::to_string(number) + ": vertex coordinate '" + token + "' is not a finite number";
-      ++count;
-    }
-    if (count < 3) return "line " + std::to_string(number) + ": vertex has fewer than 3 coordinates";
-  }
-  if (suffix == "off") {
-    // Faces as OpenMesh reads them: a stream of words, not lines (words after
-    // a face's indices become the next face's count), each count trusted:
-    // -1 became 4294967295 and a 4 GB vector, and "2-1" is read as 2 and -1
-    // (found by fuzz/fuzz_load_bake). So every word must be a whole number,
-    // and every count must be followed by that many.
-    std::string token;
-    auto whole_number = [](const std::string& t, long long& value) {  // and within OpenMesh's 32-bit ints
-      char* end = nullptr;
-      value = std::strtoll(t.c_str(), &end, 10);
-      return !t.empty() && end == t.c_str() + t.size() && value >= INT32_MIN && value <= INT32_MAX;
-    };
-    for (uint64_t f = 0; f < faces; ++f) {
-      long long n = 0, index = 0;
-      if (!(in >> token))
-        return "ends after " + std::to_string(f) + " of " + std::to_string(faces) + " faces (truncated)";
-      if (!whole_number(token, n) || n < 0)
-        return "face " + std::to_string(f) + " has vertex count '" + token + "', not a count";
-      for (long long k = 0; k < n; ++k) {
-        if (!(in >> token))
-          return "face " + std::to_string(f) + " claims " + std::to_string(n) + " vertices, the file ends after " +
-                 std::to_string(k) + " (truncated)";
-        if (!whole_number(token, index))
-          return "face " + std::to_string(f) + " has vertex index '" + token + "', not a whole number";
-      }
-    }
-    return {};
-  }
-  for (uint64_t f = 0; f < faces; ++f)
-    if (!next_line(false))
-      return "ends after " + std::to_string(f) + " of " + std::to_string(faces) + " faces (truncated)";
-  return {};
-}
-
-// STL: OpenMesh tells binary from ascii by the file size, so a truncated
-// binary STL was read as ascii and reported "has no vertices", and a NaN
-// vertex silently dropped its triangle ("has no faces"). Checks the size of
-// a binary STL against its triangle count, and the vertex coordinates of
-// both kinds, before OpenMesh reads the file.
-void check_stl(const std::string& path, uint64_t file_bytes) {
-  std::ifstream in(path, std::ios::binary);
-  char head[84] = {};
-  in.read(head, sizeof head);
-  size_t got = size_t(in.gcount());
-  bool starts_solid = got >= 5 && std::string(head, 5) == "solid";
-  uint32_t triangles = 0;
-  if (got == sizeof head) std::memcpy(&triangles, head + 80, 4);
-  uint64_t binary_bytes = 84 + 50 * uint64_t(triangles);
-  // OpenMesh reads a binary STL only when its size matches its count exactly.
-  bool binary = got == sizeof head && file_bytes == binary_bytes;
-  if (!binary && !starts_solid) {
-    if (got < sizeof head)
-      throw file_error(ErrorCode::invalid_input, path,
-                       "is neither an ascii STL nor long enough for a binary STL (" + std::to_string(file_bytes) +
-                           " bytes)");
-    throw file_error(ErrorCode::invalid_input, path,
-                     "binary STL header claims " + std::to_string(triangles) + " triangles (" +
-                         std::to_string(binary_bytes) + " bytes), the file has " + std::to_string(file_bytes) +
-                         " (truncated or corrupt)");
-  }
-  if (binary) {
-    char record[50];
-    for (uint32_t t = 0; t < triangles && in.read(record, sizeof record); ++t) {
-      float xyz[9];
-      std::memcpy(xyz, record + 12, sizeof xyz);  // after the facet normal
-      for (float c : xyz)
-        if (!std::isfinite(c))
-          throw file_error(ErrorCode::invalid_input, path,
-                           "triangle " + std::to_string(t) + " has a non-finite vertex coordinate (NaN or Inf)");
-    }
-    return;
-  }
-  in.clear();
-  in.seekg(0);
-  std::string line;
-  for (size_t number = 1; std::getline(in, line); ++number) {
-    std::istringstream fields(line);
-    std::string keyword, token;
-    if (!(fields >> keyword) || keyword != "vertex") continue;
-    for (int k = 0; k < 3; ++k)
-      if (!(fields >> token) || !is_finite_number(token))
-        throw file_error(ErrorCode::invalid_input, path,
-                         "line " + std::to_string(number) + ": vertex coordinate '" + token +
-                             "' is not a finite number");
-  }
-}
-
 // Copies the per-vertex property `name` of type T into `values`; false when
 // the kernel has no such property of that type.
 template <typename T>
@@ -755,9 +298,9 @@ std::string file_suffix(const std::string& path) {
 }
 
 namespace {
-// read_mesh, and the named per-vertex PLY property when `vertex_property` is set.
-Mesh read_mesh_impl(const std::string& path, const std::string* vertex_property, std::vector<float>* values) {
-  if (values) values->clear();
+
+// The file must exist, be a readable regular file and not be empty.
+uint64_t check_readable(const std::string& path) {
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0) throw file_error(ErrorCode::io, path, "no such file");
   if (S_ISDIR(st.st_mode)) throw file_error(ErrorCode::io, path, "is a directory, not a mesh file");
@@ -766,27 +309,118 @@ Mesh read_mesh_impl(const std::string& path, const std::string* vertex_property,
     if (!probe) throw file_error(ErrorCode::io, path, "cannot be opened for reading");
   }
   if (st.st_size == 0) throw file_error(ErrorCode::invalid_input, path, "file is empty");
+  return uint64_t(st.st_size);
+}
 
-  std::string suffix = file_suffix(path);
-  if (suffix != "obj" && suffix != "ply" && suffix != "off" && suffix != "stl")
+// How OpenMesh is to read a file after its pre-scan: from the file, or from
+// `text` in memory (a dialect normalised); or not at all (`own_reader`).
+struct ReadPlan {
+  bool from_memory = false;
+  std::string text;
+  bool stl_binary = false;
+  PlyLayout ply;
+  bool own_reader = false;
+  std::vector<std::string> notes;  // for Mesh::read_notes
+};
+
+// The pre-scan of `suffix` (prescan.h). Throws InputProblem.
+ReadPlan prescan(const std::string& path, const std::string& suffix, uint64_t file_bytes) {
+  ReadPlan plan;
+  std::ifstream in(path, std::ios::binary);
+  if (suffix == "ply") {
+    plan.ply = prescan_ply(in, file_bytes);
+    plan.own_reader = !plan.ply.openmesh_reads;
+    if (plan.ply.bare_header_lines > 0)
+      plan.notes.push_back(std::to_string(plan.ply.bare_header_lines) + " PLY header line" +
+                           (plan.ply.bare_header_lines == 1 ? "" : "s") + " without a keyword read as comment" +
+                           (plan.ply.bare_header_lines == 1 ? "" : "s"));
+    if (plan.ply.trailing_data) plan.notes.push_back("data after the PLY header's elements ignored");
+  } else if (suffix == "stl") {
+    StlScan scan = prescan_stl(in, file_bytes);
+    plan.stl_binary = scan.binary;
+    plan.from_memory = !scan.normalised.empty();
+    plan.text = std::move(scan.normalised);
+  } else if (suffix == "off") {
+    // Always from memory: the plain form is what OpenMesh reads right.
+    OffScan scan = prescan_off(in);
+    plan.from_memory = true;
+    if (scan.extra_lines > 0)
+      plan.notes.push_back(std::to_string(scan.extra_lines) + " OFF line" + (scan.extra_lines == 1 ? "" : "s") +
+                           " after the header's " + std::to_string(scan.faces) + " faces ignored");
+    plan.text = std::move(scan.normalised);
+  } else {
+    plan.text = obj_text_without_bom(in);
+    plan.from_memory = !plan.text.empty();
+    std::string bad;
+    if (plan.from_memory) {
+      std::istringstream text(plan.text);
+      bad = find_bad_obj_face_line(text);
+    } else {
+      in.clear();
+      in.seekg(0);
+      bad = find_bad_obj_face_line(in);
+    }
+    if (!bad.empty()) throw InputProblem(bad);
+  }
+  return plan;
+}
+
+// OpenMesh's reader over the file or the plan's text, into `importer`.
+// Returns OpenMesh's verdict; `reason` is the first line it logged.
+bool read_with_openmesh(const std::string& path, const std::string& suffix, uint64_t file_bytes,
+                        const ReadPlan& plan, MeshImporter& importer, OM::IO::Options& options, std::string& reason) {
+  OpenMeshLogCapture log;
+  bool ok = false;
+  try {
+    if (plan.from_memory) {
+      std::istringstream text(plan.text);
+      if (plan.stl_binary) options += OM::IO::Options::Binary;
+      ok = OM::IO::IOManager().read(text, suffix, importer, options);
+    } else {
+      ok = OM::IO::IOManager().read(path, importer, options);
+    }
+  } catch (const TooManyElements&) {
     throw file_error(ErrorCode::invalid_input, path,
-                     "unknown mesh format '" + (suffix.empty() ? std::string("(no suffix)") : "." + suffix) +
-                         "' (aobox reads .obj, .ply, .off, .stl)");
-
-  if (suffix == "ply") check_ply(path, uint64_t(st.st_size));
-  if (suffix == "stl") check_stl(path, uint64_t(st.st_size));
-  if (suffix == "off") {  // before OpenMesh, which trusts the file's counts (see above)
-    std::string bad = find_bad_ascii_vertex_line(path, suffix);
-    if (!bad.empty()) throw file_error(ErrorCode::invalid_input, path, bad);
+                     "header claims more vertices and faces than the file's " + std::to_string(file_bytes) +
+                         " bytes can hold (truncated or corrupt)");
+  } catch (const std::bad_alloc&) {
+    throw file_error(ErrorCode::invalid_input, path, "header claims more data than can be held in memory");
+  } catch (const std::exception& e) {
+    throw file_error(ErrorCode::invalid_input, path, std::string("cannot be parsed: ") + e.what());
   }
-  if (suffix == "obj") {
-    std::string bad_face = find_bad_obj_face_line(path);
-    if (!bad_face.empty()) throw file_error(ErrorCode::invalid_input, path, bad_face);
-  }
+  reason = log.first_line();
+  return ok;
+}
 
+// Per-vertex UVs (PLY u v / s t) become per-corner UVs, the one form aobox keeps.
+void vertex_uvs_to_corners(MeshImporter& importer, Mesh& mesh) {
+  if (!mesh.corner_texcoord.empty() || !importer.any_vertex_texcoord) return;
+  importer.vertex_texcoords.resize(mesh.vertex_count());
+  importer.vertex_has_texcoord.resize(mesh.vertex_count(), false);
+  mesh.texcoords = importer.vertex_texcoords;
+  mesh.corner_texcoord.resize(mesh.corner_count());
+  for (size_t c = 0; c < mesh.corner_count(); ++c) {
+    uint32_t v = mesh.face_vertices[c];
+    mesh.corner_texcoord[c] = importer.vertex_has_texcoord[v] ? int32_t(v) : -1;
+  }
+}
+
+// The checks every mesh passes, whichever reader read it.
+void check_read_mesh(const std::string& path, const Mesh& mesh) {
+  // Before the counts: a reader may drop the faces of a non-finite vertex.
+  for (size_t v = 0; v < mesh.vertex_count(); ++v)
+    if (!is_finite(mesh.positions[v]))
+      throw file_error(ErrorCode::invalid_input, path,
+                       "vertex " + std::to_string(v) + " has a non-finite coordinate (NaN or Inf)");
+  if (mesh.vertex_count() == 0) throw file_error(ErrorCode::invalid_input, path, "has no vertices");
+  if (mesh.face_count() == 0) throw file_error(ErrorCode::invalid_input, path, "has no faces");
+}
+
+Mesh read_with_plan(const std::string& path, const std::string& suffix, uint64_t file_bytes, const ReadPlan& plan,
+                    const std::string* vertex_property, std::vector<float>* values) {
   Mesh mesh;
   MeshImporter importer(mesh);
-  importer.limit_elements(size_t(st.st_size));
+  importer.limit_elements(size_t(file_bytes));
   OM::IO::Options options;
   options += OM::IO::Options::VertexNormal;
   options += OM::IO::Options::VertexTexCoord;
@@ -797,58 +431,58 @@ Mesh read_mesh_impl(const std::string& path, const std::string* vertex_property,
     importer.keep_custom_properties(&custom_properties);
     options += OM::IO::Options::Custom;
   }
-
-  bool ok = false;
   std::string reason;
-  {
-    OpenMeshLogCapture log;
-    try {
-      ok = OM::IO::IOManager().read(path, importer, options);
-    } catch (const TooManyElements&) {
-      throw file_error(ErrorCode::invalid_input, path,
-                       "header claims more vertices and faces than the file's " + std::to_string(st.st_size) +
-                           " bytes can hold (truncated or corrupt)");
-    } catch (const std::bad_alloc&) {
-      throw file_error(ErrorCode::invalid_input, path, "header claims more data than can be held in memory");
-    } catch (const std::exception& e) {
-      throw file_error(ErrorCode::invalid_input, path, std::string("cannot be parsed: ") + e.what());
-    }
-    reason = log.first_line();
-  }
+  bool ok = read_with_openmesh(path, suffix, file_bytes, plan, importer, options, reason);
   bool failed = !importer.first_problem.empty() || !ok || mesh.vertex_count() == 0 || mesh.face_count() == 0;
-  if (failed && (suffix == "obj" || suffix == "ply")) {
-    std::string bad = suffix == "obj" ? find_bad_obj_vertex_line(path) : find_bad_ascii_vertex_line(path, suffix);
+  if (failed && suffix == "obj") {
+    std::string bad;
+    if (plan.from_memory) {
+      std::istringstream text(plan.text);
+      bad = find_bad_obj_vertex_line(text);
+    } else {
+      std::ifstream in(path);
+      bad = find_bad_obj_vertex_line(in);
+    }
     if (!bad.empty()) throw file_error(ErrorCode::invalid_input, path, bad);
   }
   if (!importer.first_problem.empty()) throw file_error(ErrorCode::invalid_input, path, importer.first_problem);
   if (!ok)
     throw file_error(ErrorCode::invalid_input, path,
                      "cannot be parsed as ." + suffix + (reason.empty() ? std::string() : " (" + reason + ")"));
-  // Before the counts: a reader may drop the faces of a non-finite vertex.
-  for (size_t v = 0; v < mesh.vertex_count(); ++v)
-    if (!is_finite(mesh.positions[v]))
-      throw file_error(ErrorCode::invalid_input, path,
-                       "vertex " + std::to_string(v) + " has a non-finite coordinate (NaN or Inf)");
-  if (mesh.vertex_count() == 0) throw file_error(ErrorCode::invalid_input, path, "has no vertices");
-  if (mesh.face_count() == 0) throw file_error(ErrorCode::invalid_input, path, "has no faces");
-
+  check_read_mesh(path, mesh);
   if (!options.vertex_has_normal()) mesh.file_normals.clear();
   if (mesh.has_file_normals()) mesh.file_normals.resize(mesh.vertex_count());
-
-  // Per-vertex UVs (PLY u v / s t) become per-corner UVs, the one form aobox keeps.
-  if (mesh.corner_texcoord.empty() && importer.any_vertex_texcoord) {
-    importer.vertex_texcoords.resize(mesh.vertex_count());
-    importer.vertex_has_texcoord.resize(mesh.vertex_count(), false);
-    mesh.texcoords = importer.vertex_texcoords;
-    mesh.corner_texcoord.resize(mesh.corner_count());
-    for (size_t c = 0; c < mesh.corner_count(); ++c) {
-      uint32_t v = mesh.face_vertices[c];
-      mesh.corner_texcoord[c] = importer.vertex_has_texcoord[v] ? int32_t(v) : -1;
-    }
-  }
+  vertex_uvs_to_corners(importer, mesh);
   if (want_property) extract_vertex_property(custom_properties, path, *vertex_property, *values);
   return mesh;
 }
+
+// read_mesh, and the named per-vertex PLY property when `vertex_property` is set.
+Mesh read_mesh_impl(const std::string& path, const std::string* vertex_property, std::vector<float>* values) {
+  if (values) values->clear();
+  const uint64_t file_bytes = check_readable(path);
+  std::string suffix = file_suffix(path);
+  if (suffix != "obj" && suffix != "ply" && suffix != "off" && suffix != "stl")
+    throw file_error(ErrorCode::invalid_input, path,
+                     "unknown mesh format '" + (suffix.empty() ? std::string("(no suffix)") : "." + suffix) +
+                         "' (aobox reads .obj, .ply, .off, .stl)");
+  Mesh mesh;
+  try {
+    ReadPlan plan = prescan(path, suffix, file_bytes);
+    if (plan.own_reader) {
+      std::ifstream in(path, std::ios::binary);
+      mesh = read_ply_with_own_reader(in, plan.ply, vertex_property, values);
+      check_read_mesh(path, mesh);
+    } else {
+      mesh = read_with_plan(path, suffix, file_bytes, plan, vertex_property, values);
+    }
+    mesh.read_notes = std::move(plan.notes);
+  } catch (const InputProblem& problem) {
+    throw file_error(ErrorCode::invalid_input, path, problem.what());
+  }
+  return mesh;
+}
+
 }  // namespace
 
 Mesh read_mesh(const std::string& path) { return read_mesh_impl(path, nullptr, nullptr); }

@@ -17,9 +17,22 @@ namespace {
 // The value of every `v` line of an OBJ: its fourth number (r of
 // `v x y z r g b`). OpenMesh's OBJ reader hands vertex colours only for
 // vertices that faces use, so the lines are read here, in file order.
+// True when the comments before the first vertex say the colours are
+// sRGB-encoded ("# vertex colours: ..., sRGB-encoded", mesh_writer.cpp).
+bool obj_colours_srgb(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line) && line.rfind("v ", 0) != 0)
+    if (line.rfind("# vertex colours:", 0) == 0) return line.find("sRGB-encoded") != std::string::npos;
+  return false;
+}
+
+double srgb_decoded(double x) { return x <= 0.04045 ? x / 12.92 : std::pow((x + 0.055) / 1.055, 2.4); }
+
 std::vector<float> read_obj_vertex_red(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw file_error(ErrorCode::io, path, "cannot be opened for reading");
+  const bool srgb = obj_colours_srgb(path);
   std::vector<float> red;
   for_each_obj_vertex_line(in, [&](size_t number, std::istringstream& fields) {
     std::string token;
@@ -34,7 +47,7 @@ std::vector<float> read_obj_vertex_red(const std::string& path) {
       throw file_error(ErrorCode::invalid_input, path,
                        "line " + std::to_string(number) + ": vertex " + std::to_string(red.size()) +
                            " has no colour ('v x y z r g b' expected, r = accessibility); not a bake?");
-    red.push_back(float(numbers[3]));
+    red.push_back(float(srgb ? srgb_decoded(numbers[3]) : numbers[3]));
     return true;
   });
   return red;

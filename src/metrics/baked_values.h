@@ -19,8 +19,10 @@ struct BakedMesh {
 // Reads what `aobox bake` writes:
 //  - PLY: the per-vertex property `ao` (float or any numeric type), full
 //    precision; binary or ascii.
-//  - OBJ: `v x y z r g b` lines, value = r (6 decimals, clamped to [0, 1] by
-//    the writer).
+//  - OBJ: `v x y z r g b` lines, value = r (clamped to [0, 1] by the
+//    writer), sRGB-decoded when the file's "# vertex colours:" comment says
+//    they are sRGB-encoded (the default since issue 18; 8 decimals), as is
+//    when linear (--linear-colours, and earlier bakes; 6 decimals).
 // Throws aobox::Error: as read_mesh for the mesh itself; invalid_input naming
 // the file when a PLY has no `ao` property, an OBJ vertex has no colour, or a
 // value is NaN/Inf; usage for other formats.

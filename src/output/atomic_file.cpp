@@ -46,6 +46,25 @@ void ensure_not_same_file(const std::string& input, const std::string& output) {
     throw file_error(ErrorCode::usage, output, "is the input file; aobox never overwrites its input");
 }
 
+namespace {
+// The folder resolved (symbolic links, "..") and the name: two spellings of
+// one path compare equal before the file exists.
+std::string resolved_path(const std::string& path) {
+  char buf[PATH_MAX];
+  std::string folder = folder_of(path);
+  if (::realpath(folder.c_str(), buf)) folder = buf;
+  return folder + "/" + name_of(path);
+}
+}  // namespace
+
+void ensure_distinct_outputs(const std::string& a, const std::string& b, const std::string& options) {
+  struct stat sa {}, sb {};
+  bool same_inode = ::stat(a.c_str(), &sa) == 0 && ::stat(b.c_str(), &sb) == 0 && sa.st_dev == sb.st_dev &&
+                    sa.st_ino == sb.st_ino;
+  if (same_inode || resolved_path(a) == resolved_path(b))
+    throw file_error(ErrorCode::usage, b, options + " name the same file; each output needs its own");
+}
+
 AtomicOutputFile::AtomicOutputFile(const std::string& target) : target_(target) {
   ensure_writable_target(target);
   std::string pattern = folder_of(target) + "/." + name_of(target) + ".tmp-XXXXXX";

@@ -30,6 +30,11 @@ class AtomicOutputFile {
 // aobox never overwrites its input.
 void ensure_not_same_file(const std::string& input, const std::string& output);
 
+// Throws aobox::Error (usage) when two outputs, existing or not, name the
+// same file (by folder and name, or by inode when both exist); `options`
+// names them in the message ("--report and -o").
+void ensure_distinct_outputs(const std::string& a, const std::string& b, const std::string& options);
+
 // Throws aobox::Error (io) unless `path`'s folder exists and is writable, so a
 // bake fails before its expensive part rather than after.
 void ensure_writable_target(const std::string& path);

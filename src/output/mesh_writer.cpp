@@ -77,7 +77,7 @@ void write_ply(std::FILE* f, const Mesh& mesh, const std::vector<Vec3f>& normals
       binary.put(n.x), binary.put(n.y), binary.put(n.z);
     }
     if (baked) {
-      unsigned char g = accessibility_to_byte(ao[v]);
+      unsigned char g = options.linear_colours ? accessibility_to_byte(ao[v]) : accessibility_to_srgb_byte(ao[v]);
       std::array<unsigned char, 3> c =
           options.vertex_colours.empty() ? std::array<unsigned char, 3>{g, g, g} : options.vertex_colours[v];
       if (options.ascii)
@@ -104,7 +104,9 @@ void write_ply(std::FILE* f, const Mesh& mesh, const std::vector<Vec3f>& normals
 void write_obj(std::FILE* f, const Mesh& mesh, const std::vector<Vec3f>& normals, const std::vector<float>& ao,
                const MeshWriteOptions& options) {
   if (!options.comment.empty()) std::fprintf(f, "# %s\n", options.comment.c_str());
-  if (!ao.empty()) std::fprintf(f, "# vertex colours: grey = ambient accessibility (1 = open)\n");
+  if (!ao.empty())
+    std::fprintf(f, "# vertex colours: grey = ambient accessibility (1 = open), %s\n",
+                 options.linear_colours ? "linear" : "sRGB-encoded");
   for (size_t v = 0; v < mesh.vertex_count(); ++v) {
     const Vec3d& p = mesh.positions[v];
     if (ao.empty()) {
@@ -112,8 +114,14 @@ void write_obj(std::FILE* f, const Mesh& mesh, const std::vector<Vec3f>& normals
       continue;
     }
     float g = std::fmin(1.0f, std::fmax(0.0f, ao[v]));
-    if (options.vertex_colours.empty()) {
+    if (!options.linear_colours) g = srgb_encoded(g);
+    if (options.vertex_colours.empty() && options.linear_colours) {
       std::fprintf(f, "v %.17g %.17g %.17g %.6f %.6f %.6f\n", p.x, p.y, p.z, g, g, g);
+    } else if (options.vertex_colours.empty()) {
+      // Two more decimals than linear: decoding multiplies the rounding by
+      // up to 2.3 (the slope of sRGB's decoding at 1), and `aobox compare`
+      // reads the value back to 5e-7 (tests/test_metrics.cpp).
+      std::fprintf(f, "v %.17g %.17g %.17g %.8f %.8f %.8f\n", p.x, p.y, p.z, g, g, g);
     } else {
       const auto& c = options.vertex_colours[v];
       std::fprintf(f, "v %.17g %.17g %.17g %.6f %.6f %.6f\n", p.x, p.y, p.z, c[0] / 255.0, c[1] / 255.0, c[2] / 255.0);
@@ -144,6 +152,26 @@ unsigned char accessibility_to_byte(float a) {
   return (unsigned char)std::lround(a * 255.0f);
 }
 
+float srgb_encoded(float linear) {
+  if (!(linear > 0.0f)) return 0.0f;
+  if (linear >= 1.0f) return 1.0f;
+  // IEC 61966-2-1: a linear segment below 0.0031308, then a 1/2.4 power.
+  return linear <= 0.0031308f ? 12.92f * linear : 1.055f * std::pow(linear, 1.0f / 2.4f) - 0.055f;
+}
+
+unsigned char accessibility_to_srgb_byte(float a) { return accessibility_to_byte(srgb_encoded(a)); }
+
+void check_mesh_fits_format(const std::string& path, const Mesh& mesh) {
+  if (file_suffix(path) != "ply") return;
+  // PLY's face lists count corners in a uchar.
+  for (size_t face = 0; face < mesh.face_count(); ++face)
+    if (mesh.face_size(face) > 255)
+      throw file_error(ErrorCode::io, path,
+                       "cannot hold the mesh: face " + std::to_string(face) + " has " +
+                           std::to_string(mesh.face_size(face)) +
+                           " corners, PLY faces have at most 255 (write .obj instead)");
+}
+
 namespace {
 
 void write_any(const std::string& path, const Mesh& mesh, const std::vector<Vec3f>& normals,
@@ -155,10 +183,7 @@ void write_any(const std::string& path, const Mesh& mesh, const std::vector<Vec3
     throw Error(ErrorCode::internal, "write_mesh: one normal per vertex expected");
   if (!options.vertex_colours.empty() && options.vertex_colours.size() != mesh.vertex_count())
     throw Error(ErrorCode::internal, "write_mesh: one colour per vertex expected");
-  // PLY's face lists count corners in a uchar.
-  for (size_t face = 0; suffix == "ply" && face < mesh.face_count(); ++face)
-    if (mesh.face_size(face) > 255)
-      throw file_error(ErrorCode::invalid_input, path, "PLY faces have at most 255 corners (write .obj instead)");
+  check_mesh_fits_format(path, mesh);
   AtomicOutputFile out(path);
   {
     FilePtr f(std::fopen(out.temp_path().c_str(), options.ascii || suffix == "obj" ? "w" : "wb"));

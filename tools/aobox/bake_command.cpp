@@ -107,6 +107,9 @@ void add_bake_command(CLI::App& app, const CommonFlags& common, Runners& runners
                   "Maximum occluder distance: world units, or a percentage of the bounding-box diagonal (5%); "
                   "unbounded when omitted");
   cmd->add_flag("--ascii", args->job.ascii, "Write ascii PLY instead of binary");
+  cmd->add_flag("--linear-colours", args->job.linear_colours,
+                "Mesh output: grey vertex colours = ao itself (default sRGB-encoded, as Blender and MeshLab read "
+                "them; the float ao is linear either way)");
   cmd->add_option("--report", args->job.report_path, "Write a JSON report (options, counts, rays, time per phase)");
   cmd->add_option("--cache-view", args->job.cache_view_path,
                   "Cache: also write a mesh (.ply/.obj) coloured by where each value came from (grey traced "

@@ -35,14 +35,15 @@ void add_info_command(CLI::App& app, const CommonFlags&, Runners& runners) {
                           {"bounds_min", {c.bounds.lo.x, c.bounds.lo.y, c.bounds.lo.z}},
                           {"bounds_max", {c.bounds.hi.x, c.bounds.hi.y, c.bounds.hi.z}},
                           {"diagonal", c.bounds.diagonal()},
-                          {"has_normals", c.has_file_normals},
+                          {"has_file_normals", c.has_file_normals},
                           {"has_uvs", c.has_texcoords},
                           {"degenerate_faces", c.degenerate_faces},
                           {"duplicate_vertices", c.duplicate_vertices},
                           {"unreferenced_vertices", c.unreferenced_vertices},
                           {"non_manifold_edges", c.non_manifold_edges},
                           {"vertices_without_normal", c.vertices_without_normal},
-                          {"file_normals_replaced", c.file_normals_replaced}};
+                          {"file_normals_replaced", c.file_normals_replaced},
+                          {"read_notes", c.read_notes}};
       fmt::print("{}\n", j.dump(2));
       return 0;
     }

@@ -1,0 +1,69 @@
+// libFuzzer targets, one per format: arbitrary bytes through that format's
+// library-free pre-scan (src/mesh/prescan.h), from memory, without OpenMesh
+// and without files. Built four times, AOBOX_PRESCAN_FORMAT naming the
+// format (fuzz_prescan_off, _ply, _stl, _obj).
+//
+// InputProblem is the expected way to refuse bad input; anything else that
+// escapes, a crash, a sanitizer report or a hang is a finding. What a scan
+// hands on is checked too: a normalised OFF or STL must scan again to
+// itself (the normal form is a fixed point), and a PLY the pre-scan sends
+// to aobox's own reader must be read by it without any other error.
+#include <cstdint>
+#include <cstdlib>
+#include <sstream>
+#include <string>
+
+#include "mesh/prescan.h"
+
+namespace {
+
+void fuzz_off(const std::string& bytes) {
+  std::istringstream in(bytes);
+  aobox::OffScan scan = aobox::prescan_off(in);
+  std::istringstream again(scan.normalised);
+  aobox::OffScan second = aobox::prescan_off(again);  // must not throw
+  if (second.normalised != scan.normalised || second.face_colours != 0) std::abort();
+}
+
+void fuzz_ply(const std::string& bytes) {
+  std::istringstream in(bytes);
+  aobox::PlyLayout layout = aobox::prescan_ply(in, bytes.size());
+  if (layout.openmesh_reads) return;
+  std::istringstream body(bytes);
+  const std::string property = "ao";
+  std::vector<float> values;
+  aobox::Mesh mesh = aobox::read_ply_with_own_reader(body, layout, &property, &values);
+  if (!values.empty() && values.size() != mesh.vertex_count()) std::abort();
+  for (uint32_t v : mesh.face_vertices)
+    if (v >= mesh.vertex_count()) std::abort();
+}
+
+void fuzz_stl(const std::string& bytes) {
+  std::istringstream in(bytes);
+  aobox::StlScan scan = aobox::prescan_stl(in, bytes.size());
+  if (scan.normalised.empty()) return;
+  std::istringstream again(scan.normalised);
+  aobox::StlScan second = aobox::prescan_stl(again, scan.normalised.size());
+  if (!second.normalised.empty() || second.triangles != scan.triangles || second.binary != scan.binary) std::abort();
+}
+
+void fuzz_obj(const std::string& bytes) {
+  std::istringstream in(bytes);
+  std::string text = aobox::obj_text_without_bom(in);
+  std::istringstream lines(text.empty() ? bytes : text);
+  aobox::find_bad_obj_face_line(lines);
+  std::istringstream vertices(text.empty() ? bytes : text);
+  aobox::find_bad_obj_vertex_line(vertices);
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  const std::string bytes(reinterpret_cast<const char*>(data), size);
+  try {
+    AOBOX_PRESCAN_FUZZ(bytes);
+  } catch (const aobox::InputProblem&) {
+    // refused with a message: the expected outcome for most inputs
+  }
+  return 0;
+}
