@@ -5,9 +5,10 @@
 //
 // InputProblem is the expected way to refuse bad input; anything else that
 // escapes, a crash, a sanitizer report or a hang is a finding. What a scan
-// hands on is checked too: a normalised OFF or STL must scan again to
-// itself (the normal form is a fixed point), and a PLY the pre-scan sends
-// to aobox's own reader must be read by it without any other error.
+// hands on is checked too: a normalised OFF must scan again to
+// itself (the normal form is a fixed point), a PLY the pre-scan sends to
+// aobox's own reader must be read by it without any other error, and an
+// STL's mesh must hold every facet.
 #include <cstdint>
 #include <cstdlib>
 #include <sstream>
@@ -41,10 +42,9 @@ void fuzz_ply(const std::string& bytes) {
 void fuzz_stl(const std::string& bytes) {
   std::istringstream in(bytes);
   aobox::StlScan scan = aobox::prescan_stl(in, bytes.size());
-  if (scan.normalised.empty()) return;
-  std::istringstream again(scan.normalised);
-  aobox::StlScan second = aobox::prescan_stl(again, scan.normalised.size());
-  if (!second.normalised.empty() || second.triangles != scan.triangles || second.binary != scan.binary) std::abort();
+  if (scan.corners.size() != 9 * scan.triangles) std::abort();
+  aobox::Mesh mesh = aobox::stl_mesh(scan);
+  if (mesh.face_count() != scan.triangles || mesh.vertex_count() > 3 * scan.triangles) std::abort();
 }
 
 void fuzz_obj(const std::string& bytes) {

@@ -95,6 +95,36 @@ TEST_F(Cli, BakesPlyReadBackWithAoAndColours) {
   }
 }
 
+TEST_F(Cli, LinearColoursOnRequest) {
+  // Default: sRGB-encoded grey (checked above); --linear-colours: ao itself,
+  // in PLY bytes and in OBJ colours; the float ao is the same either way.
+  std::string srgb = dir + "/srgb.ply", linear = dir + "/linear.ply", obj = dir + "/linear.obj";
+  std::string bake = std::string("bake ") + AOBOX_MESHES + "/bunny.obj --rays 16 -q -o ";
+  ASSERT_EQ(run(bake + srgb).exit_code, 0);
+  ASSERT_EQ(run(bake + linear + " --linear-colours").exit_code, 0);
+  ASSERT_EQ(run(bake + obj + " --linear-colours").exit_code, 0);
+  ReadBack s = read_back_ply(srgb), l = read_back_ply(linear);
+  ASSERT_EQ(s.ao, l.ao);
+  size_t differ = 0;
+  for (auto v : l.mesh.vertices()) {
+    float a = l.ao[size_t(v.idx())];
+    EXPECT_EQ(l.mesh.color(v)[0], aobox::accessibility_to_byte(a));
+    differ += l.mesh.color(v)[0] != s.mesh.color(v)[0];
+  }
+  EXPECT_GT(differ, l.ao.size() / 4);  // all but the open vertices (ao = 1 is 255 both ways): 785 of 1839
+  std::istringstream text(slurp(obj));
+  std::string line;
+  size_t v = 0;
+  while (std::getline(text, line)) {
+    if (line.rfind("v ", 0) != 0) continue;
+    std::istringstream ls(line.substr(2));
+    double x, y, z, r;
+    ASSERT_TRUE(bool(ls >> x >> y >> z >> r));
+    EXPECT_NEAR(r, l.ao[v++], 5e-7);
+  }
+  EXPECT_EQ(v, l.ao.size());
+}
+
 TEST_F(Cli, AsciiAndBinaryAgree) {
   std::string a = dir + "/a.ply", b = dir + "/b.ply";
   ASSERT_EQ(run(std::string("bake ") + AOBOX_MESHES + "/bunny.obj -o " + a + " --rays 32 -q --ascii").exit_code, 0);

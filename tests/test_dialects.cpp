@@ -302,6 +302,22 @@ TEST_F(Dialects, StlAsciiCutMidFacetIsTruncated) {
   EXPECT_NE(e.find("ends without endsolid after 2 whole facets (truncated)"), std::string::npos) << e;
 }
 
+TEST_F(Dialects, StlFacetWithTwoEqualCornersIsKept) {
+  // OpenMesh dropped it (56 of assimp-testmodels' Spider_binary.stl's 1368).
+  std::string s = plain_ascii_stl();
+  s.insert(s.find("endsolid"),
+           "facet normal 0 0 1\n outer loop\n  vertex 0 0 0\n  vertex 0 0 0\n  vertex 2 3 0\n endloop\nendfacet\n");
+  Mesh m = read("degenerate.stl", s);
+  ASSERT_EQ(m.face_count(), 3u);
+  EXPECT_EQ(m.vertex_count(), 4u);  // equal corners are one vertex
+  EXPECT_EQ(m.face_vertices[6], m.face_vertices[7]);
+  EXPECT_EQ(check_mesh(m).degenerate_faces, 1u);
+  // -0 and 0 are one position, as in OpenMesh's reader.
+  std::string signed_zero = plain_ascii_stl();
+  signed_zero.replace(signed_zero.rfind("vertex 0 0 0"), 12, "vertex -0 0 -0");
+  EXPECT_EQ(read("signed_zero.stl", signed_zero).vertex_count(), 4u);
+}
+
 // --- OBJ ---------------------------------------------------------------------
 
 const std::string kQuadObj = "v 0 0 0\nv 2 0 0\nv 2 3 0\nv 0 3 0\nf 1 2 3\nf 1 3 4\n";
@@ -344,8 +360,7 @@ TEST_F(Dialects, PlyDataAfterTheElementsWarns) {
 
 TEST_F(Dialects, ObjIndexTooLargeIsAnError) {
   std::string e = read_error("huge_index.obj", kQuadObj + "f 1 2 99999999999999999999\n");
-  EXPECT_NE(e.find("line 7: face corner '99999999999999999999' has a vertex index too large"), std::string::npos)
-      << e;
+  EXPECT_NE(e.find("line 7: face corner '99999999999999999999' has a vertex index too large"), std::string::npos) << e;
 }
 
 // --- Writing -----------------------------------------------------------------

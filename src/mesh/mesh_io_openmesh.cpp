@@ -313,13 +313,14 @@ uint64_t check_readable(const std::string& path) {
 }
 
 // How OpenMesh is to read a file after its pre-scan: from the file, or from
-// `text` in memory (a dialect normalised); or not at all (`own_reader`).
+// `text` in memory (a dialect normalised); or not at all (`own_reader`: a
+// PLY dialect; `stl`: every STL, read by the pre-scan).
 struct ReadPlan {
   bool from_memory = false;
   std::string text;
-  bool stl_binary = false;
   PlyLayout ply;
   bool own_reader = false;
+  StlScan stl;
   std::vector<std::string> notes;  // for Mesh::read_notes
 };
 
@@ -336,10 +337,8 @@ ReadPlan prescan(const std::string& path, const std::string& suffix, uint64_t fi
                            (plan.ply.bare_header_lines == 1 ? "" : "s"));
     if (plan.ply.trailing_data) plan.notes.push_back("data after the PLY header's elements ignored");
   } else if (suffix == "stl") {
-    StlScan scan = prescan_stl(in, file_bytes);
-    plan.stl_binary = scan.binary;
-    plan.from_memory = !scan.normalised.empty();
-    plan.text = std::move(scan.normalised);
+    plan.stl = prescan_stl(in, file_bytes);
+    plan.own_reader = true;
   } else if (suffix == "off") {
     // Always from memory: the plain form is what OpenMesh reads right.
     OffScan scan = prescan_off(in);
@@ -374,7 +373,6 @@ bool read_with_openmesh(const std::string& path, const std::string& suffix, uint
   try {
     if (plan.from_memory) {
       std::istringstream text(plan.text);
-      if (plan.stl_binary) options += OM::IO::Options::Binary;
       ok = OM::IO::IOManager().read(text, suffix, importer, options);
     } else {
       ok = OM::IO::IOManager().read(path, importer, options);
@@ -469,7 +467,10 @@ Mesh read_mesh_impl(const std::string& path, const std::string* vertex_property,
   Mesh mesh;
   try {
     ReadPlan plan = prescan(path, suffix, file_bytes);
-    if (plan.own_reader) {
+    if (plan.own_reader && suffix == "stl") {
+      mesh = stl_mesh(plan.stl);
+      check_read_mesh(path, mesh);
+    } else if (plan.own_reader) {
       std::ifstream in(path, std::ios::binary);
       mesh = read_ply_with_own_reader(in, plan.ply, vertex_property, values);
       check_read_mesh(path, mesh);

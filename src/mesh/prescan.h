@@ -7,8 +7,9 @@
 // tests/test_bad_input.cpp). A pre-scan walks the file's structure first and
 // either names the first problem, or says how the file must be handed to
 // OpenMesh: as it is, normalised in memory (a dialect OpenMesh misreads), or
-// to aobox's own small reader (PLY dialects OpenMesh cannot read). The input
-// file is never modified.
+// to aobox's own small reader (PLY dialects OpenMesh cannot read, and STL:
+// OpenMesh drops facets with two equal corners). The input file is never
+// modified.
 //
 // Every function here reads only its stream and throws InputProblem, whose
 // message is the problem without the file name; fuzz/fuzz_prescan.cpp feeds
@@ -108,17 +109,21 @@ Mesh read_ply_with_own_reader(std::istream& in, const PlyLayout& layout, const s
 // --- STL (prescan_stl.cpp) -----------------------------------------------------
 
 // Binary or ascii by content, not by size: an ascii STL starts with "solid"
-// (after any blank lines, in any case) and holds "facet"; a binary one is 84
-// bytes of header and count plus 50 per triangle. `normalised` is the text or
-// the bytes OpenMesh should read when the file is a dialect (leading blanks,
-// upper-case keywords, a binary count of 0 over facets), else empty. An ascii
-// STL must end with endsolid after whole facets (else "truncated").
+// (after any blank lines, keywords in any case); a binary one is 84 bytes of
+// header and count plus 50 per triangle (a count of 0 over whole facets: the
+// facets the size holds, as Blender reads it). An ascii STL must end with
+// endsolid after whole facets (else "truncated"). `corners` holds every
+// facet's three corners (9 floats a facet), for stl_mesh.
 struct StlScan {
   bool binary = false;
   uint64_t triangles = 0;
-  std::string normalised;
+  std::vector<float> corners;
 };
 StlScan prescan_stl(std::istream& in, uint64_t file_bytes);
+
+// The mesh of the scan's facets: every facet kept, corners at one position
+// one vertex (in order of first use, as OpenMesh numbered them).
+Mesh stl_mesh(const StlScan& scan);
 
 // --- OBJ (prescan_obj.cpp) -----------------------------------------------------
 
