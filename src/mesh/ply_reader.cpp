@@ -1,7 +1,7 @@
 // aobox's own PLY reader, for the dialects OpenMesh cannot read (prescan.h):
-// integer coordinates, list types other than uchar/int, faces before
-// vertices, triangle strips, header lines without a keyword, long comments,
-// NaN beside the coordinates. It runs after prescan_ply, so every entry is
+// integer coordinates, list types other than uchar/int and int/uint, faces
+// before vertices, triangle strips, header lines without a keyword, NaN
+// beside the coordinates. It runs after prescan_ply, so every entry is
 // known to fit in the file and every ascii word to be a number.
 #include <algorithm>
 #include <cmath>

@@ -83,9 +83,9 @@ enum class PlyFormat { ascii, binary_little_endian, binary_big_endian };
 // The header and what the body holds, checked against the file's size: every
 // entry and list fits in the file, every ascii word is a number of its
 // property's kind. `openmesh_reads` is false for the dialects OpenMesh cannot
-// read (integer coordinates, list types other than uchar/int, faces before
-// vertices, triangle strips, bare header lines, a long comment, non-finite
-// values beside the coordinates in ascii); read_ply_with_own_reader reads them.
+// read (integer coordinates, list types other than uchar/int and int/uint, faces before
+// vertices, triangle strips, bare header lines, non-finite values beside the
+// coordinates in ascii); read_ply_with_own_reader reads them.
 struct PlyLayout {
   PlyFormat format = PlyFormat::ascii;
   std::vector<PlyElement> elements;
@@ -93,7 +93,7 @@ struct PlyLayout {
   uint64_t bare_header_lines = 0;  // header lines without a keyword, read as comments
   bool trailing_data = false;      // data after the header's elements (ignored; a warning)
   bool openmesh_reads = true;
-  std::string dialect;  // why not, for a test or -v ("short coordinates", ...)
+  std::string dialect;  // why not, in words ("integer coordinates", ...)
 };
 PlyLayout prescan_ply(std::istream& in, uint64_t file_bytes);
 

@@ -59,12 +59,9 @@ bool ply_type_integer(PlyType type) { return type != PlyType::float32 && type !=
 namespace {
 
 // Header lines past this many bytes, comments aside, are not a header: a
-// real one is a few hundred bytes. Comments may be long (a 1 MB one was
-// refused before, though other tools read it).
+// real one is a few hundred bytes. Comments may be long: a 1.5 MB one was
+// refused when they counted, though other tools (and OpenMesh) read it.
 constexpr size_t kMaxHeaderBytes = size_t(1) << 20;
-// OpenMesh reads a header line by line into a word stream; a comment line
-// longer than this goes to aobox's own reader, which skips it unread.
-constexpr size_t kMaxOpenMeshCommentBytes = size_t(1) << 16;
 
 void header_error(size_t line_number, const std::string& problem) {
   throw InputProblem("PLY header line " + std::to_string(line_number) + ": " + problem + " (corrupt)");
@@ -154,13 +151,7 @@ void parse_header(std::istream& in, uint64_t file_bytes, PlyLayout& layout) {
       ended = true;
       break;
     }
-    if (h.keyword == "comment" || h.keyword == "obj_info") {
-      if (line.size() > kMaxOpenMeshCommentBytes) {
-        layout.openmesh_reads = false;
-        layout.dialect = "a comment of " + std::to_string(line.size()) + " bytes";
-      }
-      continue;
-    }
+    if (h.keyword == "comment" || h.keyword == "obj_info") continue;
     header_bytes += line.size() + 1;
     if (h.keyword.empty()) continue;
     if (h.keyword == "format")
@@ -263,9 +254,12 @@ bool scan_binary_body(std::istream& in, uint64_t file_bytes, const PlyLayout& la
   return data.consumed() < body_bytes;
 }
 
-// The layouts OpenMesh 9 reads right, found by trying each dialect of
-// issue 18: float or double coordinates, face lists of uchar or int counts
-// and int indices, the vertices first, no other element before the faces.
+// The layouts OpenMesh 9.0 reads right, found by trying each dialect of
+// issue 18 with it: float or double coordinates (int ones: "unsupported
+// conversion type to float", no faces), face lists of uchar or int counts
+// and int or uint indices (char, short, ushort: "Unsupported Index type"),
+// the vertices first (faces first: no vertices, no faces), no tristrips
+// (read as nothing), no other element before the faces.
 void classify_for_openmesh(PlyLayout& layout) {
   auto own = [&](const std::string& why) {
     layout.openmesh_reads = false;
@@ -281,8 +275,9 @@ void classify_for_openmesh(PlyLayout& layout) {
       if (!vertices_seen) own("faces before vertices");
       for (const PlyProperty& p : e.properties)
         if (p.list && (p.name == "vertex_indices" || p.name == "vertex_index") &&
-            ((p.count_type != PlyType::uint8 && p.count_type != PlyType::int32) || p.type != PlyType::int32))
-          own("a face list of other types than uchar/int and int");
+            ((p.count_type != PlyType::uint8 && p.count_type != PlyType::int32) ||
+             (p.type != PlyType::int32 && p.type != PlyType::uint32)))
+          own("a face list of other types than uchar/int and int/uint");
     } else if (e.name == "tristrips") {
       own("triangle strips");
     } else if (!vertices_seen) {
