@@ -19,6 +19,7 @@
 #include "mesh/mesh_check.h"
 #include "mesh/mesh_io.h"
 #include "output/mesh_writer.h"
+#include "subdivision/subdivision.h"
 #include "scenes.h"
 
 using namespace aobox;
@@ -172,6 +173,16 @@ TEST_F(Dialects, PlyBareHeaderLine) {
   EXPECT_NE(m.read_notes[0].find("without a keyword"), std::string::npos) << m.read_notes[0];
   EXPECT_EQ(check_mesh(m).read_notes.size(), 1u);
   EXPECT_TRUE(plain.read_notes.empty());
+}
+
+TEST_F(Dialects, ReadNotesSurviveSubdivision) {
+  // `bake --subdivide` checks the refined mesh: the warning must still be there.
+  Mesh m = read("bare.ply", ascii_quad("Created by Blender3D 2.47\n"));
+  SubdivisionOptions options;
+  options.levels = 1;
+  Mesh refined = subdivide(m, options);
+  EXPECT_GT(refined.face_count(), m.face_count());
+  EXPECT_EQ(refined.read_notes, m.read_notes);
 }
 
 TEST_F(Dialects, PlyIntegerCoordinates) {

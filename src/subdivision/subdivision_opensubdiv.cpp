@@ -420,6 +420,7 @@ Mesh subdivide(const Mesh& mesh, const SubdivisionOptions& options, SubdivisionS
   stats.peak_bytes = refiner_bytes + std::max(limit_stage, output_stage);
   stats.warnings = osd.messages().warnings;
   stats.total_seconds = total_clock.seconds();
+  out.read_notes = mesh.read_notes;  // how the file was read still holds for its refinement
   return out;
 }
 
