@@ -19,8 +19,8 @@
 #include "mesh/mesh_check.h"
 #include "mesh/mesh_io.h"
 #include "output/mesh_writer.h"
-#include "subdivision/subdivision.h"
 #include "scenes.h"
+#include "subdivision/subdivision.h"
 
 using namespace aobox;
 
