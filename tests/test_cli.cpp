@@ -84,7 +84,7 @@ TEST_F(Cli, BakesPlyReadBackWithAoAndColours) {
       sum += a;
       dark += a < 0.7f;
       auto c = b.mesh.color(v);
-      EXPECT_EQ(c[0], aobox::accessibility_to_byte(a));
+      EXPECT_EQ(c[0], aobox::accessibility_to_srgb_byte(a));  // sRGB-encoded by default, as Blender reads it
       EXPECT_EQ(c[0], c[1]);
       EXPECT_EQ(c[1], c[2]);
     }
@@ -94,6 +94,36 @@ TEST_F(Cli, BakesPlyReadBackWithAoAndColours) {
     EXPECT_LT(mean, 0.98);
     EXPECT_GT(dark, 0u);
   }
+}
+
+TEST_F(Cli, LinearColoursOnRequest) {
+  // Default: sRGB-encoded grey (checked above); --linear-colours: ao itself,
+  // in PLY bytes and in OBJ colours; the float ao is the same either way.
+  std::string srgb = dir + "/srgb.ply", linear = dir + "/linear.ply", obj = dir + "/linear.obj";
+  std::string bake = std::string("bake ") + AOBOX_MESHES + "/bunny.obj --rays 16 -q -o ";
+  ASSERT_EQ(run(bake + srgb).exit_code, 0);
+  ASSERT_EQ(run(bake + linear + " --linear-colours").exit_code, 0);
+  ASSERT_EQ(run(bake + obj + " --linear-colours").exit_code, 0);
+  ReadBack s = read_back_ply(srgb), l = read_back_ply(linear);
+  ASSERT_EQ(s.ao, l.ao);
+  size_t differ = 0;
+  for (auto v : l.mesh.vertices()) {
+    float a = l.ao[size_t(v.idx())];
+    EXPECT_EQ(l.mesh.color(v)[0], aobox::accessibility_to_byte(a));
+    differ += l.mesh.color(v)[0] != s.mesh.color(v)[0];
+  }
+  EXPECT_GT(differ, l.ao.size() / 4);  // all but the open vertices (ao = 1 is 255 both ways): 785 of 1839
+  std::istringstream text(slurp(obj));
+  std::string line;
+  size_t v = 0;
+  while (std::getline(text, line)) {
+    if (line.rfind("v ", 0) != 0) continue;
+    std::istringstream ls(line.substr(2));
+    double x, y, z, r;
+    ASSERT_TRUE(bool(ls >> x >> y >> z >> r));
+    EXPECT_NEAR(r, l.ao[v++], 5e-7);
+  }
+  EXPECT_EQ(v, l.ao.size());
 }
 
 TEST_F(Cli, AsciiAndBinaryAgree) {
@@ -247,7 +277,7 @@ TEST_F(Cli, InfoPrintsCounts) {
   std::string cmd = std::string(AOBOX_BIN) + " info " + AOBOX_MESHES + "/cellar.obj --format json > " + err_file;
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   std::string j = slurp(err_file);
-  for (const char* key : {"\"vertices\": 816", "\"faces\": 272", "\"has_uvs\": true", "\"has_normals\": true",
+  for (const char* key : {"\"vertices\": 816", "\"faces\": 272", "\"has_uvs\": true", "\"has_file_normals\": true",
                           "\"duplicate_vertices\": 668", "\"components\": 272"})
     EXPECT_NE(j.find(key), std::string::npos) << key << "\n" << j;
 }

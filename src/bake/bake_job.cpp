@@ -3,6 +3,7 @@
 #include <array>
 #include <cerrno>
 #include <cstdlib>
+#include <utility>
 
 #include "bake/prepare_input.h"
 #include "core/error.h"
@@ -53,6 +54,7 @@ std::string warning_summary(const MeshCheck& c) {
       "vertices without a usable normal (baked over the whole sphere)");
   add(c.file_normals_replaced, "unusable file normal replaced by a computed one",
       "unusable file normals replaced by computed ones");
+  for (const std::string& note : c.read_notes) s += (s.empty() ? "" : ", ") + note;
   return s;
 }
 
@@ -87,7 +89,23 @@ std::vector<float> bake_points(const BakeJob& job, const TracedScene& scene, con
   return a;
 }
 
+// The outputs a job names, checked before anything is read: each a file of
+// its own (a report on -o overwrote the mesh), and --cache-view only where
+// there is a vertex bake to colour.
+void check_job_outputs(const BakeJob& job) {
+  if (!job.cache_view_path.empty() && job.lightmap.texels > 0)
+    throw Error(ErrorCode::usage,
+                "--cache-view colours a vertex bake's mesh; with --texels there is none (drop one of them)");
+  const std::pair<const char*, const std::string*> extra[] = {{"--report", &job.report_path},
+                                                              {"--cache-view", &job.cache_view_path}};
+  for (const auto& [option, path] : extra)
+    if (!path->empty()) ensure_distinct_outputs(job.output, *path, std::string(option) + " and -o");
+  if (!job.report_path.empty() && !job.cache_view_path.empty())
+    ensure_distinct_outputs(job.report_path, job.cache_view_path, "--report and --cache-view");
+}
+
 BakeSummary run_bake(const BakeJob& job) {
+  check_job_outputs(job);
   if (job.lightmap.texels > 0) return run_lightmap_bake(job);
   if (file_suffix(job.output) == "exr" || file_suffix(job.output) == "png")
     throw file_error(ErrorCode::usage, job.output, "a lightmap output needs --texels N (the lightmap resolution)");
@@ -123,6 +141,9 @@ BakeSummary run_bake(const BakeJob& job) {
   summary.seconds.build = in.seconds.build;
 
   Stopwatch clock;
+  check_mesh_fits_format(job.output, mesh);  // before the bake, not after it
+  if (!job.cache_view_path.empty()) check_mesh_fits_format(job.cache_view_path, mesh);
+
   const MonteCarloOptions& mc = job.monte_carlo;
   CacheInspection inspection;
   std::vector<float> accessibility = bake_points(job, in.scene(), in.points(), summary, &inspection);
@@ -134,6 +155,7 @@ BakeSummary run_bake(const BakeJob& job) {
   clock.restart();
   MeshWriteOptions write_options;
   write_options.ascii = job.ascii;
+  write_options.linear_colours = job.linear_colours;
   write_options.comment = std::string("aobox ") + AOBOX_VERSION + " method=" + to_string(job.method) +
                           (job.method == BakeMethod::cache
                                ? " box-size=" + std::to_string(job.cache.box_size) +
