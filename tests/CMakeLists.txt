@@ -32,6 +32,19 @@ add_dependencies(test_sweep aobox)
 aobox_test(test_stability)
 aobox_test(test_bad_input)
 add_dependencies(test_bad_input aobox)
+aobox_test(test_compare_foreign OpenEXR::OpenEXR nlohmann_json::nlohmann_json)
+add_dependencies(test_compare_foreign aobox)
 aobox_test(test_lightmap OpenEXR::OpenEXR)
 target_include_directories(test_lightmap PRIVATE ${STB_INCLUDE_DIR})
 add_dependencies(test_lightmap aobox)
+
+# Blender's Cycles through tools/blender-bake.sh: one small vertex bake and one
+# small image bake, read back by `aobox compare`. Registered only when Blender
+# is installed; label `blender`, left out of tools/test.sh (ctest -LE blender).
+find_program(AOBOX_BLENDER blender)
+if(AOBOX_BLENDER)
+  add_test(NAME blender_bake_and_compare
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/blender_bake_check.sh $<TARGET_FILE:aobox>
+                   ${CMAKE_SOURCE_DIR}/tools/blender-bake.sh ${CMAKE_SOURCE_DIR}/meshes)
+  set_tests_properties(blender_bake_and_compare PROPERTIES LABELS blender TIMEOUT 600)
+endif()

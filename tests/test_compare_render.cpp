@@ -198,7 +198,7 @@ TEST_F(CompareRender, MissingAoIsInvalidInput) {
   for (const std::string& args : {"compare " + a + " " + plain, "compare " + plain + " " + a}) {
     CliRun r = run(args);
     EXPECT_EQ(r.exit_code, 3) << args << ": " << r.err;
-    EXPECT_NE(r.err.find(plain + ": has no per-vertex 'ao' property"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(plain + ": has neither a per-vertex 'ao' property nor vertex colours"), std::string::npos) << r.err;
   }
   // An OBJ without colours (a mesh, not a bake).
   std::string obj = dir + "/plain.obj";

@@ -9,6 +9,8 @@
 #include "core/error.h"
 #include "mesh/mesh_io.h"
 #include "mesh/obj_vertex_lines.h"
+#include "metrics/ply_vertex_colours.h"
+#include "output/lightmap.h"
 
 namespace aobox {
 
@@ -49,14 +51,26 @@ BakedMesh read_baked_accessibility(const std::string& path) {
   BakedMesh baked;
   if (suffix == "ply") {
     baked.mesh = read_mesh_with_vertex_property(path, "ao", baked.accessibility);
-    if (baked.accessibility.empty())
-      throw file_error(ErrorCode::invalid_input, path,
-                       "has no per-vertex 'ao' property; not a bake written by 'aobox bake'?");
+    baked.value_source = "ao";
+    if (baked.accessibility.empty()) {
+      PlyVertexColours colours = read_ply_vertex_colours(path);
+      if (colours.red.empty())
+        throw file_error(ErrorCode::invalid_input, path,
+                         "has neither a per-vertex 'ao' property nor vertex colours; not a bake?");
+      value_from_channels(colours.red, colours.green, colours.blue, baked.accessibility, baked.value_source);
+      baked.value_source += " (" + colours.red_type + " red)";
+      if (!colours.alpha.empty()) {
+        baked.covered.resize(colours.alpha.size());
+        for (size_t v = 0; v < colours.alpha.size(); ++v) baked.covered[v] = colours.alpha[v] > 0.5f;
+      }
+    }
   } else {
     baked.mesh = read_mesh(path);
     baked.accessibility = read_obj_vertex_red(path);
+    baked.value_source = "r";
   }
-  if (baked.accessibility.size() != baked.mesh.vertex_count())
+  if (baked.accessibility.size() != baked.mesh.vertex_count() ||
+      (!baked.covered.empty() && baked.covered.size() != baked.mesh.vertex_count()))
     throw file_error(ErrorCode::invalid_input, path,
                      std::to_string(baked.accessibility.size()) + " values for " +
                          std::to_string(baked.mesh.vertex_count()) + " vertices");

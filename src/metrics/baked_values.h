@@ -2,6 +2,7 @@
 // compared (`aobox compare`, `aobox sweep`) or looked at (`aobox render`).
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -14,15 +15,26 @@ struct BakedMesh {
   // One value per vertex: accessibility (1 = open) for a bake, the signed
   // error test - reference for a heatmap written by `aobox compare`.
   std::vector<float> accessibility;
+  // Where the values came from: "ao" (aobox's PLY), "r" (aobox's OBJ), or for
+  // a PLY without `ao` (other bakers, Blender) "R" (red, or red = green =
+  // blue on every vertex) or "luminance" (Rec. 709: the colours differ), with
+  // the colour's PLY type, e.g. "R (float red)".
+  std::string value_source;
+  // Per vertex, non-zero where the value counts: a PLY's alpha > 0.5 (of its
+  // range). Empty when every vertex counts (no alpha).
+  std::vector<uint8_t> covered;
 };
 
-// Reads what `aobox bake` writes:
+// Reads what `aobox bake` writes, and other bakers' vertex bakes:
 //  - PLY: the per-vertex property `ao` (float or any numeric type), full
-//    precision; binary or ascii.
+//    precision; binary or ascii. Without `ao`: the vertex colours (float as
+//    they are, uchar / 255, ushort / 65535; linear, as aobox writes them),
+//    R or their luminance as value_from_channels takes them, coverage from
+//    alpha.
 //  - OBJ: `v x y z r g b` lines, value = r (6 decimals, clamped to [0, 1] by
 //    the writer).
 // Throws aobox::Error: as read_mesh for the mesh itself; invalid_input naming
-// the file when a PLY has no `ao` property, an OBJ vertex has no colour, or a
+// the file when a PLY has neither `ao` nor colours, an OBJ vertex has no colour, or a
 // value is NaN/Inf; usage for other formats.
 BakedMesh read_baked_accessibility(const std::string& path);
 

@@ -1,5 +1,5 @@
 // Adapter: stb_image_write and stb_image (Sean Barrett, public domain; Debian's
-// libstb-dev) behind write_png, write_grey_png and read_grey_png. The only
+// libstb-dev) behind write_png, write_grey_png, read_grey_png and read_png. The only
 // file that includes them.
 #include "output/image_png.h"
 
@@ -16,6 +16,7 @@
 #include <stb_image.h>
 #pragma GCC diagnostic pop
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <cstdlib>
@@ -97,7 +98,7 @@ void write_grey_png(const std::string& path, const GreyImage& image,
   put32(ihdr, uint32_t(image.width));
   put32(ihdr, uint32_t(image.height));
   ihdr.push_back(uint8_t(image.bits));
-  ihdr.push_back(image.alpha ? 4 : 0);  // colour type: 0 grey, 4 grey + alpha
+  ihdr.push_back(image.alpha ? 4 : 0);                      // colour type: 0 grey, 4 grey + alpha
   ihdr.push_back(0), ihdr.push_back(0), ihdr.push_back(0);  // deflate, adaptive filtering, no interlace
   chunk(png, "IHDR", ihdr);
   if (image.srgb) {
@@ -156,6 +157,50 @@ GreyImage read_grey_png(const std::string& path) {
     stbi_image_free(p);
   } else {
     stbi_uc* p = stbi_load_from_memory(data.data(), len, &w, &h, &channels, want);
+    if (!p) throw file_error(ErrorCode::invalid_input, path, "not a readable PNG file");
+    std::copy(p, p + n, img.samples.begin());
+    stbi_image_free(p);
+  }
+  return img;
+}
+
+PngImage read_png(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw file_error(ErrorCode::io, path, "cannot be opened");
+  std::vector<uint8_t> data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  PngImage img;
+  static const uint8_t kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  if (data.size() < 8 || !std::equal(kSignature, kSignature + 8, data.begin()))
+    throw file_error(ErrorCode::invalid_input, path, "not a PNG file");
+  // The chunks before the image data that say how samples map to linear values.
+  for (size_t p = 8; p + 12 <= data.size();) {
+    uint32_t len = uint32_t(data[p]) << 24 | uint32_t(data[p + 1]) << 16 | uint32_t(data[p + 2]) << 8 | data[p + 3];
+    std::string type(reinterpret_cast<const char*>(data.data() + p + 4), 4);
+    if (type == "sRGB") img.srgb = true;
+    if (type == "gAMA" && len == 4 && p + 12 <= data.size()) {
+      const uint8_t* g = data.data() + p + 8;
+      img.gamma = double(uint32_t(g[0]) << 24 | uint32_t(g[1]) << 16 | uint32_t(g[2]) << 8 | g[3]) / 100000.0;
+    }
+    if (type == "IDAT" || type == "IEND") break;
+    p += 12 + size_t(len);
+  }
+  int w = 0, h = 0, channels = 0;
+  int len = int(data.size());
+  if (!stbi_info_from_memory(data.data(), len, &w, &h, &channels))
+    throw file_error(ErrorCode::invalid_input, path, "not a readable PNG file");
+  bool sixteen = stbi_is_16_bit_from_memory(data.data(), len);
+  img.width = w, img.height = h, img.bits = sixteen ? 16 : 8;
+  img.channels = channels;
+  img.alpha = channels == 2 || channels == 4;
+  size_t n = size_t(w) * size_t(h) * size_t(channels);
+  img.samples.resize(n);
+  if (sixteen) {
+    stbi_us* p = stbi_load_16_from_memory(data.data(), len, &w, &h, &channels, img.channels);
+    if (!p) throw file_error(ErrorCode::invalid_input, path, "not a readable PNG file");
+    std::copy(p, p + n, img.samples.begin());
+    stbi_image_free(p);
+  } else {
+    stbi_uc* p = stbi_load_from_memory(data.data(), len, &w, &h, &channels, img.channels);
     if (!p) throw file_error(ErrorCode::invalid_input, path, "not a readable PNG file");
     std::copy(p, p + n, img.samples.begin());
     stbi_image_free(p);

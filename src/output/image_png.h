@@ -25,9 +25,9 @@ void write_png(const std::string& path, const RgbImage& image);
 // Grey images (lightmaps): 8 or 16 bits per sample, optionally with alpha.
 struct GreyImage {
   int width = 0, height = 0;
-  int bits = 8;        // 8 or 16
-  bool alpha = false;  // grey + alpha (2 samples per pixel)
-  bool srgb = false;   // samples are sRGB-encoded (sRGB chunk) rather than linear (gAMA 1.0)
+  int bits = 8;                   // 8 or 16
+  bool alpha = false;             // grey + alpha (2 samples per pixel)
+  bool srgb = false;              // samples are sRGB-encoded (sRGB chunk) rather than linear (gAMA 1.0)
   std::vector<uint16_t> samples;  // row-major from the top row; 1 or 2 per pixel, 0 .. 2^bits - 1
 };
 
@@ -40,5 +40,21 @@ void write_grey_png(const std::string& path, const GreyImage& image,
 // 16); `srgb` is true when it has an sRGB chunk. Throws aobox::Error (io:
 // unreadable; invalid_input: not a PNG).
 GreyImage read_grey_png(const std::string& path);
+
+// Any PNG at its own bit depth with all its channels, for reading other
+// tools' lightmaps: grey, grey + alpha, RGB or RGBA (a palette image comes as
+// RGB or RGBA).
+struct PngImage {
+  int width = 0, height = 0;
+  int bits = 8;                   // 8 or 16 (1, 2 and 4-bit grey are scaled to 8 by the reader)
+  int channels = 1;               // samples per pixel: 1 grey, 2 grey + alpha, 3 RGB, 4 RGBA
+  bool alpha = false;             // the last channel is alpha
+  bool srgb = false;              // an sRGB chunk
+  double gamma = 0;               // the gAMA chunk's value (e.g. 0.45455 for gamma 2.2), 0 without one
+  std::vector<uint16_t> samples;  // row-major from the top row, `channels` per pixel, 0 .. 2^bits - 1
+};
+
+// Reads `path`. Throws aobox::Error (io: unreadable; invalid_input: not a PNG).
+PngImage read_png(const std::string& path);
 
 }  // namespace aobox

@@ -1,5 +1,7 @@
 #include "output/lightmap.h"
 
+#include <fmt/core.h>
+
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -154,6 +156,25 @@ void write_lightmap(const std::string& path, const Lightmap& map, const Lightmap
   write_grey_png(path, img, options.attributes);
 }
 
+void value_from_channels(const std::vector<float>& r, const std::vector<float>& g, const std::vector<float>& b,
+                         std::vector<float>& value, std::string& source) {
+  const size_t n = r.size();
+  bool grey = g.size() != n || b.size() != n;
+  if (!grey) {
+    grey = true;
+    for (size_t i = 0; i < n && grey; ++i) grey = r[i] == g[i] && r[i] == b[i];
+  }
+  value.resize(n);
+  if (grey) {
+    std::copy(r.begin(), r.end(), value.begin());
+    source = "R";
+    return;
+  }
+  // ITU-R BT.709 luminance weights of linear R, G, B (sRGB has the same primaries).
+  for (size_t i = 0; i < n; ++i) value[i] = float(0.2126 * r[i] + 0.7152 * g[i] + 0.0722 * b[i]);
+  source = "luminance";
+}
+
 LightmapFile read_lightmap(const std::string& path) {
   std::string suffix = file_suffix(path);
   LightmapFile f;
@@ -161,19 +182,40 @@ LightmapFile read_lightmap(const std::string& path) {
     ExrLightmap e = read_lightmap_exr(path);
     f.map = std::move(e.map);
     f.has_coverage = e.has_coverage;
+    f.has_inside_marks = e.has_inside_marks;
+    f.value_source = e.value_source;
+    f.encoding = "linear";
     return f;
   }
   if (suffix != "png") throw file_error(ErrorCode::usage, path, "not a lightmap (.exr or .png)");
-  GreyImage img = read_grey_png(path);
+  PngImage img = read_png(path);
   f.map = Lightmap(img.width, img.height);
   f.has_coverage = img.alpha;
   const double top = img.bits == 16 ? 65535.0 : 255.0;
-  const size_t n = size_t(img.width) * size_t(img.height), ch = img.alpha ? 2 : 1;
+  const size_t n = size_t(img.width) * size_t(img.height), ch = size_t(img.channels);
+  const size_t colours = img.alpha ? ch - 1 : ch;
+  // The file's gamma: sRGB chunk, else gAMA (1/G), else none (taken as linear,
+  // which is what aobox's own PNGs without sRGB say with gAMA 1.0).
+  // |1/G - 1| below 1e-3: gAMA 1.0 within the chunk's 5 digits.
+  const bool power = !img.srgb && img.gamma > 0 && std::fabs(img.gamma - 1.0) > 1e-3;
+  if (img.srgb)
+    f.encoding = "sRGB";
+  else if (power)
+    f.encoding = fmt::format("gamma {:.4g}", 1.0 / img.gamma);
+  else
+    f.encoding = img.gamma > 0 ? "linear" : "linear (untagged)";
+  std::vector<float> c[3];
+  for (size_t k = 0; k < colours; ++k) c[k].resize(n);
   for (size_t i = 0; i < n; ++i) {
-    double v = img.samples[i * ch] / top;
-    f.map.value[i] = float(img.srgb ? srgb_decode(v) : v);
-    f.map.state[i] = (!img.alpha || img.samples[i * ch + 1] > top / 2) ? TexelState::baked : TexelState::empty;
+    for (size_t k = 0; k < colours; ++k) {
+      double v = img.samples[i * ch + k] / top;
+      // PNG gAMA: sample = linear^gamma, so linear = sample^(1/gamma).
+      c[k][i] = float(img.srgb ? srgb_decode(v) : power ? std::pow(v, 1.0 / img.gamma) : v);
+    }
+    f.map.state[i] = (!img.alpha || img.samples[i * ch + ch - 1] > top / 2) ? TexelState::baked : TexelState::empty;
   }
+  value_from_channels(c[0], c[1], c[2], f.map.value, f.value_source);
+  if (colours == 1) f.value_source = "grey";
   return f;
 }
 

@@ -66,11 +66,26 @@ void write_lightmap(const std::string& path, const Lightmap& map, const Lightmap
 // True for the suffixes write_lightmap writes (.exr, .png).
 bool is_lightmap_path(const std::string& path);
 
+// One value per texel from a colour image's channels, as `aobox compare`
+// takes it from other bakers' files: R when the file has R only or R = G = B
+// on every texel (`source` "R"), else the Rec. 709 luminance
+// 0.2126 R + 0.7152 G + 0.0722 B (`source` "luminance"). `g` and `b` are
+// empty for a file with one channel. Writes `value` (resized to r.size()).
+void value_from_channels(const std::vector<float>& r, const std::vector<float>& g, const std::vector<float>& b,
+                         std::vector<float>& value, std::string& source);
+
 struct LightmapFile {
-  Lightmap map;               // values linear in [0, 1]; state baked where covered (everywhere without coverage)
-  bool has_coverage = false;  // an EXR A channel or a PNG alpha channel
+  Lightmap map;                   // values linear in [0, 1]; state baked where covered (everywhere without
+                                  // coverage), filled where aobox's EXR `inside` channel marks the texel
+  bool has_coverage = false;      // an EXR A channel or a PNG alpha channel
+  bool has_inside_marks = false;  // an aobox EXR with the `inside` channel (written with --coverage)
+  std::string value_source;       // the channel the value came from: "Y", "grey", "R" or "luminance"
+  std::string encoding;           // how samples became linear: "linear" (EXR, PNG gAMA 1.0), "sRGB" (PNG sRGB
+                                  // chunk), "gamma G" (PNG gAMA 1/G), "linear (untagged)" (PNG without either)
 };
-// Reads what write_lightmap writes (an sRGB PNG is decoded to linear).
+// Reads an EXR (Y, or R, G, B: read_lightmap_exr) or a PNG of 8 or 16 bits,
+// grey or colour, with or without alpha; an sRGB chunk or a gAMA other than
+// 1.0 is decoded to linear. Coverage from A / alpha (> half).
 LightmapFile read_lightmap(const std::string& path);
 
 }  // namespace aobox
