@@ -24,13 +24,17 @@ cat "$work/vertex.json"
 [[ "$(field "$work/vertex.json" count)" == 1839 ]] || fail "not every vertex compared"
 below "$(field "$work/vertex.json" rmse)" 0.06 || fail "vertex RMSE too large"
 
-# Image bake: the cellar's lightmap UVs, 64 x 64 texels, D = 25%, 64 samples.
-"$bake" "$meshes/cellar.obj" -o "$work/blender.exr" --texels 64 --samples 64 --distance 25% > "$work/log" 2>&1 ||
+# Image bake: the cellar's lightmap UVs with its file normals, 128 x 128
+# texels, 64 samples, D unbounded (a closed room: 0 almost everywhere; at a
+# finite D Blender's sub-texel jitter brightens it, docs/accuracy.md). Both
+# cover 1347 texels where the images register; a flipped or shifted image
+# shares far fewer.
+"$bake" "$meshes/cellar.obj" -o "$work/blender.exr" --texels 128 --samples 64 --normals file > "$work/log" 2>&1 ||
   { cat "$work/log"; fail "image bake"; }
-"$aobox" bake "$meshes/cellar.obj" --texels 64 -o "$work/aobox.exr" --coverage --rays 1024 --distance 25% -q
+"$aobox" bake "$meshes/cellar.obj" --texels 128 -o "$work/aobox.exr" --coverage --rays 256 -q
 "$aobox" compare "$work/aobox.exr" "$work/blender.exr" --skip-inside --format json > "$work/image.json"
 cat "$work/image.json"
 [[ "$(field "$work/image.json" test_value)" == "R" ]] || fail "the image bake's value is not R (= G = B)"
 below 1000 "$(field "$work/image.json" count)" || fail "fewer than 1000 texels compared"
-below "$(field "$work/image.json" rmse)" 0.08 || fail "image RMSE too large"
+below "$(field "$work/image.json" rmse)" 0.06 || fail "image RMSE too large"
 echo "blender_bake_check: both bakes read and within bounds"

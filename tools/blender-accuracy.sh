@@ -10,7 +10,8 @@
 #
 #   CASE   NAME:D, NAME one of armadillo, bunny00-sub1, human, cellar-1024,
 #          D "inf" or "25%"; e.g. armadillo:inf armadillo:25% cellar-1024:25%
-#   --out  folder for the files and the Markdown (default docs/blender)
+#   --out  folder for the tables (default docs/blender); the bakes go to
+#          $BLENDER_ACCURACY_WORK (default build/blender-accuracy)
 #
 # Per vertex case, the mesh is first written by `aobox bake --rays 1` as a
 # PLY (positions, normals, faces in aobox's order) and Blender bakes that;
@@ -37,12 +38,13 @@ while [[ $# -gt 0 ]]; do
 done
 [[ ${#cases[@]} -gt 0 ]] || { echo "blender-accuracy: give at least one CASE (see --help)" >&2; exit 1; }
 mkdir -p "$out"
-work="$out/work"
+work="${BLENDER_ACCURACY_WORK:-$root/build/blender-accuracy}"  # the bakes themselves (large; not published)
 mkdir -p "$work"
 shared="$root/../shared/meshes"
 ref_seed=24301  # 0x5eed, the seed aobox sweep gives its references: not the runs' seed 0
 mc_rays=(16 32 64 128 256)
-blender_samples=(16 64 256)
+# BLENDER_SAMPLES="16 64" for a subset (Blender at 256 samples is the slow part).
+read -r -a blender_samples <<< "${BLENDER_SAMPLES:-16 64 256}"
 presets=(fast default accurate)
 
 run() { nice -n 10 "$@"; }
@@ -71,7 +73,7 @@ for case in "${cases[@]}"; do
     tex=(--texels 1024 --coverage)
     run "$aobox" bake "$mesh" "${tex[@]}" "${dist[@]}" --rays 2048 --seed "$ref_seed" -o "$w/ref.exr" -q --report "$w/ref.report.json"
     for s in "${blender_samples[@]}"; do
-      timed "$w/blender-$s.wall" "$root/tools/blender-bake.sh" "$mesh" -o "$w/blender-$s.exr" --texels 1024 --samples "$s" "${dist_blender[@]}"
+      timed "$w/blender-$s.wall" "$root/tools/blender-bake.sh" "$mesh" -o "$w/blender-$s.exr" --texels 1024 --samples "$s" --normals file "${dist_blender[@]}"
       compare_json "$w/ref.exr" "$w/blender-$s.exr" > "$w/blender-$s.unmatched.json"
       compare_json "$w/ref.exr" "$w/blender-$s.exr" --skip-inside > "$w/blender-$s.matched.json"
     done
@@ -99,17 +101,17 @@ for case in "${cases[@]}"; do
       timed "$w/blender-$s.wall" "$root/tools/blender-bake.sh" "$w/input.ply" -o "$w/blender-$s.ply" --samples "$s" "${dist_blender[@]}"
     done
     # Blender's normals (the same for every sample count): the matched mesh.
-    run "$aobox" bake "$w/blender-16.ply" "${dist[@]}" --rays 2048 --seed "$ref_seed" -o "$w/ref.ply" -q --report "$w/ref.report.json"
+    run "$aobox" bake "$w/blender-${blender_samples[0]}.ply" "${dist[@]}" --rays 2048 --seed "$ref_seed" -o "$w/ref.ply" -q --report "$w/ref.report.json"
     for s in "${blender_samples[@]}"; do
       compare_json "$w/ref.ply" "$w/blender-$s.ply" > "$w/blender-$s.matched.json"
       compare_json "$w/ref-aobox-normals.ply" "$w/blender-$s.ply" > "$w/blender-$s.unmatched.json"
     done
     for k in "${mc_rays[@]}"; do
-      run "$aobox" bake "$w/blender-16.ply" "${dist[@]}" --rays "$k" -o "$w/mc-$k.ply" -q --report "$w/mc-$k.report.json"
+      run "$aobox" bake "$w/blender-${blender_samples[0]}.ply" "${dist[@]}" --rays "$k" -o "$w/mc-$k.ply" -q --report "$w/mc-$k.report.json"
       compare_json "$w/ref.ply" "$w/mc-$k.ply" > "$w/mc-$k.matched.json"
     done
     for q in "${presets[@]}"; do
-      run "$aobox" bake "$w/blender-16.ply" "${dist[@]}" --method cache --quality "$q" -o "$w/cache-$q.ply" -q --report "$w/cache-$q.report.json"
+      run "$aobox" bake "$w/blender-${blender_samples[0]}.ply" "${dist[@]}" --method cache --quality "$q" -o "$w/cache-$q.ply" -q --report "$w/cache-$q.report.json"
       compare_json "$w/ref.ply" "$w/cache-$q.ply" > "$w/cache-$q.matched.json"
     done
   fi

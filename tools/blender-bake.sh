@@ -116,17 +116,17 @@ t_start = time.perf_counter()
 bpy.ops.wm.read_factory_settings(use_empty=True)
 lower = mesh_path.lower()
 if lower.endswith(".obj"):
-    if hasattr(bpy.ops.wm, "obj_import"):  # Blender 3.2 and later
+    if "obj_import" in dir(bpy.ops.wm):  # Blender 3.2 and later
         bpy.ops.wm.obj_import(filepath=mesh_path)
     else:
         bpy.ops.import_scene.obj(filepath=mesh_path, split_mode="OFF")
 elif lower.endswith(".ply"):
-    if hasattr(bpy.ops.wm, "ply_import"):  # Blender 4
+    if "ply_import" in dir(bpy.ops.wm):  # Blender 4
         bpy.ops.wm.ply_import(filepath=mesh_path)
     else:
         bpy.ops.import_mesh.ply(filepath=mesh_path)
 else:
-    if hasattr(bpy.ops.wm, "stl_import"):
+    if "stl_import" in dir(bpy.ops.wm):
         bpy.ops.wm.stl_import(filepath=mesh_path)
     else:
         bpy.ops.import_mesh.stl(filepath=mesh_path)
