@@ -42,7 +42,7 @@ work="${BLENDER_ACCURACY_WORK:-$root/build/blender-accuracy}"  # the bakes thems
 mkdir -p "$work"
 shared="$root/../shared/meshes"
 ref_seed=24301  # 0x5eed, the seed aobox sweep gives its references: not the runs' seed 0
-mc_rays=(16 32 64 128 256)
+mc_rays=(8 16 32 64 128 256 512)
 # BLENDER_SAMPLES="16 64" for a subset (Blender at 256 samples is the slow part).
 read -r -a blender_samples <<< "${BLENDER_SAMPLES:-16 64 256}"
 presets=(fast default accurate)

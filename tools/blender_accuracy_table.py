@@ -38,15 +38,17 @@ def interpolate(points, rmse):
 
 
 runs = []
-for s in (16, 64, 256):
+blender_counts = sorted(int(f[len("blender-"):-len(".json")]) for f in os.listdir(work)
+                        if f.startswith("blender-") and f.endswith(".json") and f.count(".") == 1)
+for s in blender_counts:
     report = load(f"blender-{s}.json")
     if not report:
         continue
     wall = open(os.path.join(work, f"blender-{s}.wall")).read().strip()
     m, u = load(f"blender-{s}.matched.json"), load(f"blender-{s}.unmatched.json")
-    runs.append({"baker": "Blender Cycles", "config": f"{s} samples", "bake_s": report["seconds"]["bake"],
+    runs.append({"baker": "Blender Cycles", "config": f"{s} sample" + ("s" if s > 1 else ""), "bake_s": report["seconds"]["bake"],
                  "whole_s": float(wall), "matched": m, "unmatched": u})
-for k in (16, 32, 64, 128, 256):
+for k in (8, 16, 32, 64, 128, 256, 512):
     report = load(f"mc-{k}.report.json")
     if report:
         runs.append({"baker": "aobox mc", "config": f"K={k}", "bake_s": report["seconds"]["bake"],

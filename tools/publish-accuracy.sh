@@ -153,5 +153,8 @@ EOF
     fi
     echo
   done
+  # The side-by-side with Blender (tools/blender-accuracy.sh; written by hand
+  # from its tables, kept across reruns of this script).
+  if [[ -f docs/blender/section.md ]]; then cat docs/blender/section.md; fi
 } > docs/accuracy.md
 echo "publish-accuracy: wrote docs/accuracy.md and docs/plots/" >&2
