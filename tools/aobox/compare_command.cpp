@@ -124,7 +124,9 @@ void add_compare_command(CLI::App& app, const CommonFlags& common, Runners& runn
     bool skip_inside = false;
   };
   auto args = std::make_shared<Args>();
-  CLI::App* cmd = app.add_subcommand("compare", "Error of bake B against reference bake A (same mesh, PLY or OBJ)");
+  CLI::App* cmd = app.add_subcommand(
+      "compare",
+      "Error of bake B against reference bake A (same mesh or layout: PLY, OBJ, EXR or PNG, aobox's or other bakers')");
   cmd->add_option("reference", args->reference,
                   "Reference bake A (.ply with 'ao' or vertex colours, .obj with v x y z r g b, .exr, .png)")
       ->required();
