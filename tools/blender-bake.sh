@@ -43,7 +43,7 @@
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 
-usage() { sed -n '2,43p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { awk 'NR > 1 && !/^#/ { exit } NR > 1 { sub(/^# ?/, ""); print }' "$0"; }
 die() { echo "blender-bake: $2" >&2; exit "$1"; }
 
 mesh="" out="" texels=0 samples=256 normals=blender distance="" threads=0 reference="" aobox="$root/build/aobox"
