@@ -59,7 +59,7 @@ const std::vector<CacheOptionSpec> kTable = {
     {"texel_spread", "texel_spread", nullptr, 0, 1, false, kSame, kSame,
      "lightmaps: a texel cell interpolates when its corners differ by at most this",
      AOBOX_CACHE_FIELD(texel_spread, float)},
-    {"texel_rays", "texel_rays", nullptr, 1, kMaxFallbackRays, true, kSame, kSame,
+    {"texel_rays", "texel_rays", nullptr, 1, kMaxFallbackRays, true, 64, 256,
      "lightmaps: Monte Carlo rays of a computed texel", AOBOX_CACHE_FIELD(texel_rays, uint32_t)},
 };
 
