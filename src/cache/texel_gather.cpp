@@ -237,19 +237,28 @@ std::vector<uint32_t> centres_to_check(const TexelGatherOptions& options, const 
   return out;
 }
 
-// Tries to interpolate the cells; returns those that must be split.
+// Tries to interpolate the cells; returns those that must be split (in the
+// order of `cells`). Cells of one level touch only along their edges and at
+// corners, so they go in four passes, one per parity of their lattice column
+// and row: the cells of one pass share no texel and run in parallel, and the
+// result does not depend on the thread count.
 std::vector<std::pair<int, int>> interpolate_cells(const SamplePoints& points, const TexelGatherOptions& options,
                                                    const std::vector<std::pair<int, int>>& cells, int s,
                                                    TexelImage& image) {
-  // Cells of one level touch only along their edges, where both read the
-  // same corners: serial is simple and cheap next to the tracing.
-  std::vector<std::pair<int, int>> split;
-  std::vector<float> scratch;
-  for (const auto& [x0, y0] : cells) {
-    if (!any_unknown(x0, y0, s, image)) continue;
-    if (!interpolate_cell(points, options, x0, y0, s, image, scratch)) split.push_back({x0, y0});
-  }
-  return split;
+  std::vector<uint8_t> split(cells.size(), 0);
+  for (int parity = 0; parity < 4; ++parity)
+    parallel_for(cells.size(), 256, [&](size_t b, size_t e) {
+      std::vector<float> scratch;
+      for (size_t i = b; i < e; ++i) {
+        const auto& [x0, y0] = cells[i];
+        if (((x0 / s) & 1) + 2 * ((y0 / s) & 1) != parity || !any_unknown(x0, y0, s, image)) continue;
+        split[i] = !interpolate_cell(points, options, x0, y0, s, image, scratch);
+      }
+    });
+  std::vector<std::pair<int, int>> out;
+  for (size_t i = 0; i < cells.size(); ++i)
+    if (split[i]) out.push_back(cells[i]);
+  return out;
 }
 
 // The four children of each cell of spacing 2 s.
@@ -273,34 +282,43 @@ std::vector<std::pair<int, int>> child_cells(const std::vector<std::pair<int, in
 // charts (the cellar) leave a third of the texels on chart borders otherwise.
 constexpr int kMinNeighbours = 3;
 
+// The mean of t's computed mesh neighbours when they allow it, else < 0.
+float neighbour_mean(const SamplePoints& points, const TexelGatherOptions& options, const TexelImage& image,
+                     size_t t, float cos_normal) {
+  const uint32_t p = image.first_sample[t];
+  float lo = INFINITY, hi = -INFINITY;
+  double sum = 0;
+  int count = 0;
+  for (uint32_t i = points.neighbor_offsets[p]; i < points.neighbor_offsets[p + 1]; ++i) {
+    const uint32_t q = points.neighbors[i], u = image.texel_of_sample[q];
+    if (u == t || image.state[u] != kComputed) continue;
+    if (dot(points.normal[q], points.normal[p]) < cos_normal ||
+        length(points.position[q] - points.position[p]) > options.reach * 1.5f * points.spacing[p])
+      return -1.0f;
+    lo = std::fmin(lo, image.value[u]);
+    hi = std::fmax(hi, image.value[u]);
+    sum += image.value[u];
+    ++count;
+  }
+  return count >= kMinNeighbours && hi - lo <= options.spread ? float(sum / double(count)) : -1.0f;
+}
+
+// Reads only computed texels and writes only unknown ones: in parallel.
 uint64_t fill_from_neighbours(const SamplePoints& points, const TexelGatherOptions& options, TexelImage& image) {
   const float cos_normal = std::cos(options.normal_degrees * kPi / 180.0f);
-  std::vector<std::pair<uint32_t, float>> filled;
+  std::vector<float> mean(image.state.size(), -1.0f);
+  parallel_for(image.state.size(), 4096, [&](size_t b, size_t e) {
+    for (size_t t = b; t < e; ++t)
+      if (image.state[t] == kUnknown) mean[t] = neighbour_mean(points, options, image, t, cos_normal);
+  });
+  uint64_t filled = 0;
   for (size_t t = 0; t < image.state.size(); ++t) {
-    if (image.state[t] != kUnknown) continue;
-    const uint32_t p = image.first_sample[t];
-    float lo = INFINITY, hi = -INFINITY;
-    double sum = 0;
-    int count = 0;
-    bool compatible = true;
-    for (uint32_t i = points.neighbor_offsets[p]; i < points.neighbor_offsets[p + 1] && compatible; ++i) {
-      const uint32_t q = points.neighbors[i], u = image.texel_of_sample[q];
-      if (u == t || image.state[u] != kComputed) continue;
-      compatible = dot(points.normal[q], points.normal[p]) >= cos_normal &&
-                   length(points.position[q] - points.position[p]) <= options.reach * 1.5f * points.spacing[p];
-      lo = std::fmin(lo, image.value[u]);
-      hi = std::fmax(hi, image.value[u]);
-      sum += image.value[u];
-      ++count;
-    }
-    if (compatible && count >= kMinNeighbours && hi - lo <= options.spread)
-      filled.push_back({uint32_t(t), float(sum / double(count))});
-  }
-  for (const auto& [t, value] : filled) {
-    image.value[t] = value;
+    if (!(mean[t] >= 0)) continue;
+    image.value[t] = mean[t];
     image.state[t] = kInterpolated;
+    ++filled;
   }
-  return filled.size();
+  return filled;
 }
 
 }  // namespace
