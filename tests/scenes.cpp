@@ -405,4 +405,19 @@ Mesh uv_box(const Vec3d& lo, const Vec3d& hi, bool inward, int texels) {
   return m;
 }
 
+Mesh uv_floor_with_box(const Vec3d& lo, const Vec3d& hi) {
+  Mesh m = uv_plane(8);
+  for (Vec3d& p : m.positions) p = p * 2.0;
+  Mesh cube = box(lo, hi);
+  uint32_t base = uint32_t(m.vertex_count());
+  m.positions.insert(m.positions.end(), cube.positions.begin(), cube.positions.end());
+  for (size_t f = 0; f < cube.face_count(); ++f) {
+    std::vector<uint32_t> face;
+    for (uint32_t c = cube.face_offsets[f]; c < cube.face_offsets[f + 1]; ++c) face.push_back(base + cube.face_vertices[c]);
+    m.add_face(face);
+  }
+  m.corner_texcoord.resize(m.corner_count(), -1);
+  return m;
+}
+
 }  // namespace aobox::test

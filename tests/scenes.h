@@ -26,6 +26,9 @@ Mesh parallel_planes(double h, double half_size);
 Mesh floor_and_wall(double size);
 // Axis-aligned closed box [lo, hi], faces pointing outwards.
 Mesh box(const Vec3d& lo, const Vec3d& hi);
+// A floor 2 x 2 with its own UV chart (uv_plane(8) scaled by 2) and the closed
+// box [lo, hi] without UVs: it only occludes.
+Mesh uv_floor_with_box(const Vec3d& lo, const Vec3d& hi);
 
 // --- Stiff and extreme cases (tests/test_stability.cpp, docs/stability.md) ---
 

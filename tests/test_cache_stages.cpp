@@ -45,6 +45,19 @@ Staged stage(const Mesh& mesh, CacheOptions options = {}) {
 
 Mesh bunny() { return read_mesh(std::string(AOBOX_MESHES) + "/bunny.obj"); }
 
+// Every point's corners gathered and near field traced.
+NearFields near_fields_of_all(const CacheContext& ctx, CacheCounters& counters) {
+  PointSelection all(ctx.n, 1);
+  CornerUses uses;
+  uses.offsets.assign(ctx.n + 1, 0);
+  BufferStore store;
+  gather_corners(ctx, all, uses, store);
+  grow_buffer_storage(ctx, store);
+  NearFields near = make_near_fields(ctx);
+  trace_near_fields(ctx, all, uses, store, near, counters, {});
+  return near;
+}
+
 }  // namespace
 
 TEST(CacheStages, FirstRecordsAreAnIndependentSetWithinTheirRings) {
@@ -152,15 +165,8 @@ TEST(CacheStages, CornerGatherEqualsABruteForceGather) {
 TEST(CacheStages, APlanesNearFieldTracesNothing) {
   Staged s = stage(test::plane(16));
   const CacheContext& ctx = *s.ctx;
-  PointSelection all(ctx.n, 1);
-  CornerUses uses;
-  uses.offsets.assign(ctx.n + 1, 0);
-  BufferStore store;
-  gather_corners(ctx, all, uses, store);
-  grow_buffer_storage(ctx, store);
-  NearFields near = make_near_fields(ctx);
   CacheCounters counters;
-  trace_near_fields(ctx, all, uses, store, near, counters, {});
+  NearFields near = near_fields_of_all(ctx, counters);
   EXPECT_EQ(counters.rays_near.load(), 0u);
   EXPECT_EQ(counters.near_empty.load(), ctx.n);
   for (uint64_t word : near.blocked) EXPECT_EQ(word, 0u);
@@ -171,15 +177,8 @@ TEST(CacheStages, ANearFieldBlocksOnlyCellsOfTheHemisphere) {
   // near fields, and what they find blocked lies above their horizon.
   Staged s = stage(test::floor_and_wall(1.0));
   const CacheContext& ctx = *s.ctx;
-  PointSelection all(ctx.n, 1);
-  CornerUses uses;
-  uses.offsets.assign(ctx.n + 1, 0);
-  BufferStore store;
-  gather_corners(ctx, all, uses, store);
-  grow_buffer_storage(ctx, store);
-  NearFields near = make_near_fields(ctx);
   CacheCounters counters;
-  trace_near_fields(ctx, all, uses, store, near, counters, {});
+  NearFields near = near_fields_of_all(ctx, counters);
   EXPECT_GT(counters.rays_near.load(), 0u);
   size_t blocked_cells = 0;
   for (size_t p = 0; p < ctx.n; ++p)

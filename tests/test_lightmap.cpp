@@ -248,17 +248,7 @@ TEST(Lightmap, SupersampleAndFaceNormals) {
 // interpolated, and within 0.02 RMSE of a 1024-ray Monte Carlo bake.
 TEST(Lightmap, CacheInterpolatesMostOfALargeFlatChart) {
   const int R = 128;
-  Mesh m = test::uv_plane(8);
-  for (Vec3d& p : m.positions) p = p * 2.0;
-  Mesh cube = test::box({0.8, 0.8, 0.05}, {1.2, 1.2, 0.45});  // floating: a shadow without a contact
-  uint32_t base = uint32_t(m.vertex_count());
-  m.positions.insert(m.positions.end(), cube.positions.begin(), cube.positions.end());
-  for (size_t f = 0; f < cube.face_count(); ++f) {
-    std::vector<uint32_t> face;
-    for (uint32_t c = cube.face_offsets[f]; c < cube.face_offsets[f + 1]; ++c) face.push_back(base + cube.face_vertices[c]);
-    m.add_face(face);
-  }
-  m.corner_texcoord.resize(m.corner_count(), -1);  // the box only occludes
+  Mesh m = test::uv_floor_with_box({0.8, 0.8, 0.05}, {1.2, 1.2, 0.45});  // floating: a shadow without a contact
   std::string dir = test::temp_dir("lm-gather");
   BakeJob job;
   job.input = write_uv_mesh(dir, "mesh.obj", m);

@@ -52,20 +52,7 @@ std::string write_uv_mesh(const std::string& dir, const std::string& name, const
 // A floor 2 x 2 with its own UV chart and a closed box without UVs standing
 // on its middle, as in Lightmap.InsideGeometryTexelsAreMarkedAndFilled: the
 // floor texels under the box are inside geometry (filled, not baked).
-aobox::Mesh floor_under_box() {
-  aobox::Mesh m = aobox::test::uv_plane(8);
-  for (aobox::Vec3d& p : m.positions) p = p * 2.0;
-  aobox::Mesh cube = aobox::test::box({0.75, 0.75, -0.25}, {1.25, 1.25, 0.25});
-  uint32_t base = uint32_t(m.vertex_count());
-  m.positions.insert(m.positions.end(), cube.positions.begin(), cube.positions.end());
-  for (size_t f = 0; f < cube.face_count(); ++f) {
-    std::vector<uint32_t> face;
-    for (uint32_t c = cube.face_offsets[f]; c < cube.face_offsets[f + 1]; ++c) face.push_back(base + cube.face_vertices[c]);
-    m.add_face(face);
-  }
-  m.corner_texcoord.resize(m.corner_count(), -1);  // the box only occludes
-  return m;
-}
+aobox::Mesh floor_under_box() { return aobox::test::uv_floor_with_box({0.75, 0.75, -0.25}, {1.25, 1.25, 0.25}); }
 
 // --- speed-up at equal RMSE ----------------------------------------------------
 
