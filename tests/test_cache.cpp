@@ -333,6 +333,33 @@ TEST(Cache, UnderParallelPlaneWithDistance) {
 // open everywhere and is neither traced nor given hit storage. With the
 // default rho = 12 every buffer of this scene is such; with rho = 1 they
 // are traced. Both read the closed form.
+// A coarse mesh, where the buffers would trace more rays per point than the
+// preset's Monte Carlo rays, is baked by Monte Carlo itself, exactly as
+// `--method mc --rays direct_rays` bakes it, tracing no more rays.
+TEST(Cache, WhereSharingCannotPayThePointsAreBakedByMonteCarlo) {
+  Mesh m = read_mesh(std::string(AOBOX_MESHES) + "/bunny.obj");
+  std::unique_ptr<TracedScene> scene = TracedScene::build(m, triangulate(m));
+  SamplePoints points = vertex_points(m, vertex_normals(m), scene->frame());
+  CacheOptions o;
+  CacheStats stats;
+  std::vector<float> cache = bake_cache(*scene, points, o, {}, &stats);
+  EXPECT_GT(stats.predicted_buffer_rays, double(o.direct_threshold) * o.direct_rays);
+  EXPECT_EQ(stats.points_direct, points.size());
+  EXPECT_EQ(stats.buffers, 0u);
+  MonteCarloOptions mc;
+  mc.rays = o.direct_rays;
+  MonteCarloStats mc_stats;
+  std::vector<float> direct = bake_monte_carlo(*scene, scene->frame(), points, mc, {}, &mc_stats);
+  EXPECT_EQ(cache, direct);
+  EXPECT_LE(double(stats.rays_total()), 1.1 * double(mc_stats.rays_traced));
+  // With the decision off, the boxes run and trace more than that here.
+  o.direct_threshold = 0;
+  CacheStats boxes;
+  bake_cache(*scene, points, o, {}, &boxes);
+  EXPECT_EQ(boxes.points_direct, 0u);
+  EXPECT_GT(boxes.rays_total(), mc_stats.rays_traced);
+}
+
 TEST(Cache, BuffersThatCannotReachWithinTheDistanceAreNotTraced) {
   const double h = 1.0, d = 2.0;
   Mesh m;
@@ -341,6 +368,7 @@ TEST(Cache, BuffersThatCannotReachWithinTheDistanceAreNotTraced) {
   double expected = (h / d) * (h / d);
   for (float rho : {12.0f, 1.0f}) {
     CacheOptions o;
+    o.direct_threshold = 0;  // the buffers themselves are under test
     o.max_distance = float(d);
     o.near_factor = rho;
     Baked b = bake(m, o);
@@ -381,9 +409,10 @@ TEST(Cache, SecondLevelOfRecordsSharesMoreForFewerRays) {
   SubdivisionOptions so;
   so.levels = 2;
   Mesh m = subdivide(read_mesh(std::string(AOBOX_MESHES) + "/bunny.obj"), so);
-  CacheOptions one_level;
+  CacheOptions one_level, two_levels;
   one_level.near_record_levels = 1;
-  Baked one = bake(m, one_level, 512), two = bake(m, CacheOptions());
+  one_level.direct_threshold = two_levels.direct_threshold = 0;  // the records themselves are under test
+  Baked one = bake(m, one_level, 512), two = bake(m, two_levels);
   double e1 = rmse(one.cache, one.reference), e2 = rmse(two.cache, one.reference);
   std::printf("[cache] subdivided bunny: 1 level RMSE %.4f, %.1f rays/pt, %.1f%% shared; 2 levels %.4f, %.1f, %.1f%%\n",
               e1, double(one.stats.rays_total()) / double(m.vertex_count()),

@@ -284,7 +284,10 @@ TEST_F(Cli, InfoPrintsCounts) {
 
 TEST_F(Cli, CacheViewColoursEveryVertexBySource) {
   std::string out = dir + "/a.ply", view = dir + "/view.ply";
-  CliRun r = run(std::string("bake ") + AOBOX_MESHES + "/armadillo.ply -o " + out + " --method cache -q --cache-view " + view);
+  // Subdivided twice (416 k vertices) the cache runs its boxes; the scan
+  // alone it would bake by Monte Carlo (direct_threshold).
+  CliRun r = run(std::string("bake ") + AOBOX_MESHES + "/armadillo.ply --subdivide 2 -o " + out +
+                 " --method cache -q --cache-view " + view);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   ReadBack baked = read_back_ply(out), shown = read_back_ply(view);
   ASSERT_EQ(shown.ao.size(), baked.ao.size());

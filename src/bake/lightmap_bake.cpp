@@ -142,7 +142,7 @@ std::vector<float> bake_lightmap_cache(LightmapSamples& samples, const CacheOpti
   TexelGatherOptions options;
   options.step = cache.texel_step;
   options.spread = cache.texel_spread;
-  options.rays = cache.texel_rays;
+  options.rays = cache.direct_rays;
   options.seed = cache.seed;
   options.max_distance = cache.max_distance;
   TexelGatherStats gather;

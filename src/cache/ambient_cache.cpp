@@ -20,6 +20,8 @@
 #include "core/parallel.h"
 #include "core/timer.h"
 #include "points/spatial_order.h"
+#include "reference/monte_carlo.h"
+#include "tracing/scene.h"
 
 namespace aobox {
 
@@ -67,6 +69,9 @@ std::map<std::string, double> CacheStats::as_map() const {
       {"texels_interpolated", double(texels_interpolated)},
       {"rays_texels", double(rays_texels)},
       {"texels_inside", double(texels_inside)},
+      {"predicted_buffer_rays", predicted_buffer_rays},
+      {"points_direct", double(points_direct)},
+      {"rays_direct", double(rays_direct)},
   };
   for (const auto& [phase, seconds] : phase_seconds()) m[std::string("seconds_") + phase] = seconds;
   for (size_t d = 0; d < boxes_per_depth.size(); ++d)
@@ -200,6 +205,40 @@ void fill_inspection(const CacheContext& ctx, const CacheState& s, CacheInspecti
                                                                : 0;
 }
 
+// The buffer rays per point the cache would trace: every octree corner a
+// buffer, half its cells (a hemisphere) traced with cell_rays rays. Measured
+// against the bakes: bunny 188 predicted / 191 traced, armadillo subdivided
+// twice 30 / 26 (docs/cache.md).
+double predict_buffer_rays(const CacheContext& ctx) {
+  std::vector<uint64_t> corners;
+  corners.reserve(ctx.octree.leaves().size() * 8);
+  for (const auto& leaf : ctx.octree.leaves())
+    for (int c = 0; c < 8; ++c) corners.push_back(ctx.octree.corner_key(leaf, c));
+  std::sort(corners.begin(), corners.end());
+  corners.erase(std::unique(corners.begin(), corners.end()), corners.end());
+  return double(corners.size()) * 0.5 * double(ctx.cell_count) * double(ctx.options.cell_rays) /
+         std::max<double>(1.0, double(ctx.n));
+}
+
+// Every point by the Monte Carlo baker at direct_rays, seeded by the caller's
+// index: what `--method mc --rays direct_rays` gives it.
+void bake_directly(const CacheContext& ctx, uint32_t rays, std::vector<float>& values, CacheStats& stats) {
+  MonteCarloOptions mc;
+  mc.rays = rays;
+  mc.seed = ctx.options.seed;
+  mc.max_distance = ctx.options.max_distance;
+  values.assign(ctx.n, 0.0f);
+  parallel_for(ctx.n, 64, [&](size_t b, size_t e) {
+    enable_fast_float_mode();
+    for (size_t p = b; p < e; ++p)
+      values[p] = monte_carlo_point(ctx.scene, ctx.frame, ctx.points.position[p], ctx.points.normal[p],
+                                    ctx.caller_index[p], mc);
+  });
+  stats.points_direct = ctx.n;
+  stats.rays_direct = uint64_t(ctx.n) * std::max<uint32_t>(rays, 1);
+  for (size_t p = 0; p < ctx.n; ++p) stats.points_without_normal += ctx.points.normal[p] == Vec3f();
+}
+
 // The cache over points numbered in spatial order (bake_cache below), in
 // run order: boxes, records, then per level of records their gather, near
 // fields, buffers and evaluation and the other points' sharing; the points
@@ -214,7 +253,19 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
   Stopwatch clock;
   const CacheContext ctx(scene, points, caller_index, options);
   add_octree_stats(ctx.octree, stats);
+  stats.predicted_buffer_rays = predict_buffer_rays(ctx);
   stats.seconds_octree = clock.seconds();
+  const CacheOptions& o = ctx.options.clamped;
+  if (o.direct_threshold > 0 && stats.predicted_buffer_rays > double(o.direct_threshold) * double(o.direct_rays)) {
+    clock.restart();
+    std::vector<float> values;
+    bake_directly(ctx, o.direct_rays, values, stats);
+    stats.seconds_fallback = clock.seconds();
+    if (stats_out) *stats_out = stats;
+    if (inspection) *inspection = {};
+    if (inspection) inspection->point_source.assign(ctx.n, 2);
+    return values;
+  }
 
   clock.restart();
   CacheState s;

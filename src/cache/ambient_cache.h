@@ -54,12 +54,20 @@ struct CacheOptions {
   // agree with their own within near_share_spread: a second, wider gather
   // that spreads what is left of the buffers' noise (0 = off).
   int share_smooth_rings = 2;
+  // Monte Carlo rays of what the cache traces directly: a lightmap's
+  // computed texels, and every point of a vertex bake where sharing cannot
+  // pay (below).
+  uint32_t direct_rays = 128;
   // Lightmaps: the texel gather (texel_gather.h) computes every texel_step-th
-  // texel with texel_rays Monte Carlo rays and interpolates the cells whose
-  // corners agree within texel_spread.
+  // texel with direct_rays rays and interpolates the cells whose corners
+  // agree within texel_spread.
   int texel_step = 4;
   float texel_spread = 0.1f;
-  uint32_t texel_rays = 128;
+  // Vertex bakes: when the buffers' rays per point, predicted from the
+  // octree's corners, exceed this x direct_rays, no buffer could pay for
+  // itself and the points are baked by Monte Carlo at direct_rays, as
+  // `--method mc --rays direct_rays` bakes them (0: never).
+  float direct_threshold = 0.4f;
   uint64_t seed = 0;
   float max_distance = INFINITY;  // D in scene units
 };
@@ -86,6 +94,10 @@ struct CacheStats {
   uint64_t points_fallback = 0;           // no usable corner: traced directly
   uint64_t points_without_normal = 0;     // baked over the sphere by Monte Carlo
   // Lightmaps (the texel gather): texels computed and interpolated, and the computed texels' rays.
+  // Vertex bakes baked directly by Monte Carlo (direct_threshold): the
+  // buffer rays per point predicted, and the rays traced.
+  double predicted_buffer_rays = 0;
+  uint64_t points_direct = 0, rays_direct = 0;
   // Texels the lazy inside test found inside geometry (their rays are in rays_texels).
   uint64_t texels_computed = 0, texels_interpolated = 0, rays_texels = 0, texels_inside = 0;
   uint64_t box_tests = 0;                 // box visibility tests run (refinement + near field)
@@ -99,7 +111,9 @@ struct CacheStats {
   double seconds_octree = 0, seconds_records = 0, seconds_gather = 0, seconds_near = 0, seconds_buffers = 0,
          seconds_evaluate = 0, seconds_sharing = 0, seconds_smoothing = 0, seconds_fallback = 0, seconds_texels = 0;
 
-  uint64_t rays_total() const { return rays_buffer + rays_near + rays_segment + rays_fallback + rays_texels; }
+  uint64_t rays_total() const {
+    return rays_buffer + rays_near + rays_segment + rays_fallback + rays_texels + rays_direct;
+  }
   // The phases' names and seconds, in run order (what -v and sweep print).
   std::vector<std::pair<const char*, double>> phase_seconds() const;
   std::map<std::string, double> as_map() const;

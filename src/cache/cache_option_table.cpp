@@ -59,8 +59,12 @@ const std::vector<CacheOptionSpec> kTable = {
     {"texel_spread", "texel_spread", nullptr, 0, 1, false, kSame, kSame,
      "lightmaps: a texel cell interpolates when its corners differ by at most this",
      AOBOX_CACHE_FIELD(texel_spread, float)},
-    {"texel_rays", "texel_rays", nullptr, 1, kMaxFallbackRays, true, 64, 256,
-     "lightmaps: Monte Carlo rays of a computed texel", AOBOX_CACHE_FIELD(texel_rays, uint32_t)},
+    {"direct_rays", "direct_rays", nullptr, 1, kMaxFallbackRays, true, 64, 256,
+     "Monte Carlo rays of a lightmap's computed texel, and of every point where sharing cannot pay",
+     AOBOX_CACHE_FIELD(direct_rays, uint32_t)},
+    {"direct_threshold", "direct_threshold", nullptr, 0, 1000, false, kSame, kSame,
+     "vertex bakes: Monte Carlo at direct_rays when the predicted buffer rays per point exceed this x direct_rays",
+     AOBOX_CACHE_FIELD(direct_threshold, float)},
 };
 
 #undef AOBOX_CACHE_FIELD
