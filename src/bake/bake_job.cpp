@@ -59,9 +59,7 @@ std::string warning_summary(const MeshCheck& c) {
 }
 
 double resolve_max_distance(const BakeJob& job, BakeSummary& summary) {
-  const double unit_distance = job.distance.fraction_of_diagonal
-                                   ? job.distance.resolve(summary.check.bounds.diagonal())
-                                   : summary.unit.to_unit(job.distance.value);
+  const double unit_distance = job.distance.resolve(summary.check.bounds.diagonal(), summary.unit);
   summary.max_distance = summary.unit.to_file(unit_distance);
   return unit_distance;
 }

@@ -26,7 +26,11 @@ const char* to_string(BakeMethod method);
 struct DistanceSpec {
   double value = INFINITY;
   bool fraction_of_diagonal = false;
-  double resolve(double diagonal) const { return fraction_of_diagonal ? value * diagonal : value; }
+  // In the unit frame's units (what the bakers take), from the mesh's diagonal
+  // in those units: a fraction of it, or world units scaled by the frame.
+  double resolve(double unit_diagonal, const UnitFrame& unit) const {
+    return fraction_of_diagonal ? value * unit_diagonal : unit.to_unit(value);
+  }
 };
 // Throws aobox::Error (usage) on a malformed, negative or zero distance.
 DistanceSpec parse_distance(const std::string& text);

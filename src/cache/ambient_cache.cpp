@@ -20,8 +20,6 @@
 #include "core/parallel.h"
 #include "core/timer.h"
 #include "points/spatial_order.h"
-#include "reference/monte_carlo.h"
-#include "tracing/scene.h"
 
 namespace aobox {
 
@@ -206,9 +204,10 @@ void fill_inspection(const CacheContext& ctx, const CacheState& s, CacheInspecti
 }
 
 // The buffer rays per point the cache would trace: every octree corner a
-// buffer, half its cells (a hemisphere) traced with cell_rays rays. Measured
-// against the bakes: bunny 188 predicted / 191 traced, armadillo subdivided
-// twice 30 / 26 (docs/cache.md).
+// buffer, half its cells (a hemisphere) traced with cell_rays rays. It
+// overstates what the lazy buffers trace (bunny 254 predicted / 191 traced,
+// armadillo's scan 226 / 127) but orders the meshes as their speed-ups do
+// (docs/cache.md; Cache.WhereSharingCannotPayThePointsAreBakedByMonteCarlo).
 double predict_buffer_rays(const CacheContext& ctx) {
   std::vector<uint64_t> corners;
   corners.reserve(ctx.octree.leaves().size() * 8);
@@ -220,23 +219,20 @@ double predict_buffer_rays(const CacheContext& ctx) {
          std::max<double>(1.0, double(ctx.n));
 }
 
-// Every point by the Monte Carlo baker at direct_rays, seeded by the caller's
-// index: what `--method mc --rays direct_rays` gives it.
-void bake_directly(const CacheContext& ctx, uint32_t rays, std::vector<float>& values, CacheStats& stats) {
-  MonteCarloOptions mc;
-  mc.rays = rays;
-  mc.seed = ctx.options.seed;
-  mc.max_distance = ctx.options.max_distance;
-  values.assign(ctx.n, 0.0f);
-  parallel_for(ctx.n, 64, [&](size_t b, size_t e) {
-    enable_fast_float_mode();
-    for (size_t p = b; p < e; ++p)
-      values[p] = monte_carlo_point(ctx.scene, ctx.frame, ctx.points.position[p], ctx.points.normal[p],
-                                    ctx.caller_index[p], mc);
-  });
+// Every point by the fallback stage at direct_rays: what `--method mc --rays
+// direct_rays` gives it. Nothing else is built.
+std::vector<float> bake_directly(const CacheContext& ctx, uint32_t rays, CacheStats& stats,
+                                 CacheInspection* inspection) {
+  CacheState s;
+  s.results.value.assign(ctx.n, 0.0f);
+  s.results.needs_fallback.assign(ctx.n, 1);
+  s.sharing.shared.assign(ctx.n, 0);
+  FallbackCounts direct = bake_fallback_points(ctx, rays, s.results);
   stats.points_direct = ctx.n;
-  stats.rays_direct = uint64_t(ctx.n) * std::max<uint32_t>(rays, 1);
-  for (size_t p = 0; p < ctx.n; ++p) stats.points_without_normal += ctx.points.normal[p] == Vec3f();
+  stats.points_without_normal = direct.points_without_normal;
+  stats.rays_direct = direct.rays;
+  if (inspection) fill_inspection(ctx, s, *inspection);
+  return std::move(s.results.value);
 }
 
 // The cache over points numbered in spatial order (bake_cache below), in
@@ -258,12 +254,9 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
   const CacheOptions& o = ctx.options.clamped;
   if (o.direct_threshold > 0 && stats.predicted_buffer_rays > double(o.direct_threshold) * double(o.direct_rays)) {
     clock.restart();
-    std::vector<float> values;
-    bake_directly(ctx, o.direct_rays, values, stats);
+    std::vector<float> values = bake_directly(ctx, o.direct_rays, stats, inspection);
     stats.seconds_fallback = clock.seconds();
     if (stats_out) *stats_out = stats;
-    if (inspection) *inspection = {};
-    if (inspection) inspection->point_source.assign(ctx.n, 2);
     return values;
   }
 
@@ -291,7 +284,7 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
   add_counters(ctx, s, stats);
 
   clock.restart();
-  FallbackCounts fallback = bake_fallback_points(ctx, s.results);
+  FallbackCounts fallback = bake_fallback_points(ctx, ctx.options.fallback_rays, s.results);
   stats.points_fallback = fallback.points_fallback;
   stats.points_without_normal = fallback.points_without_normal;
   stats.rays_fallback = fallback.rays;

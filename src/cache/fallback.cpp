@@ -7,7 +7,7 @@
 
 namespace aobox {
 
-FallbackCounts bake_fallback_points(const CacheContext& ctx, PointResults& results) {
+FallbackCounts bake_fallback_points(const CacheContext& ctx, uint32_t rays, PointResults& results) {
   FallbackCounts counts;
   std::vector<uint32_t> fallback;
   for (size_t p = 0; p < ctx.n; ++p)
@@ -20,7 +20,7 @@ FallbackCounts bake_fallback_points(const CacheContext& ctx, PointResults& resul
     }
   if (fallback.empty()) return counts;
   MonteCarloOptions mc;
-  mc.rays = ctx.options.fallback_rays;
+  mc.rays = rays;
   mc.seed = ctx.options.seed;
   mc.max_distance = ctx.options.max_distance;
   parallel_for(fallback.size(), 16, [&](size_t b, size_t e) {

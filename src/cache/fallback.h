@@ -3,6 +3,9 @@
 // the caller's index of the point, so that a fallback point reads exactly
 // what `--method mc` gives it.
 //
+// The same stage bakes every point when the cache decides that sharing
+// cannot pay (direct_threshold), at direct_rays instead of fallback_rays.
+//
 // Reads: the context, PointResults' needs_fallback.
 // Writes: PointResults' values of those points. Returns the rays traced.
 #pragma once
@@ -18,6 +21,6 @@ struct FallbackCounts {
   uint64_t rays = 0;
 };
 
-FallbackCounts bake_fallback_points(const CacheContext& ctx, PointResults& results);
+FallbackCounts bake_fallback_points(const CacheContext& ctx, uint32_t rays, PointResults& results);
 
 }  // namespace aobox

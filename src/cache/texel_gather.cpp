@@ -184,8 +184,7 @@ bool interpolate_cell(const SamplePoints& points, const TexelGatherOptions& opti
     }
   size_t centre;
   if (cell_centre(x0, y0, s, image, centre) && image.state[centre] == kComputed) {
-    int cx = x0 + s / 2 - x0, cy = y0 + s / 2 - y0;
-    float fx = float(cx) / float(std::max(1, xs[1] - xs[0])), fy = float(cy) / float(std::max(1, ys[1] - ys[0]));
+    float fx = float(s / 2) / float(std::max(1, xs[1] - xs[0])), fy = float(s / 2) / float(std::max(1, ys[1] - ys[0]));
     float predicted = blend_corners(image, corner, fx, fy);
     if (std::fabs(predicted - image.value[centre]) > kCentreShare * options.spread) return false;
   }

@@ -275,9 +275,7 @@ SweepResult run_sweep(const SweepOptions& options) {
   r.faces = in.check.faces;
   r.triangles = in.check.triangles;
   r.diagonal = unit.to_file(in.check.bounds.diagonal());
-  const double unit_distance = options.distance.fraction_of_diagonal
-                                   ? options.distance.resolve(in.check.bounds.diagonal())
-                                   : unit.to_unit(options.distance.value);
+  const double unit_distance = options.distance.resolve(in.check.bounds.diagonal(), unit);
   r.max_distance = unit.to_file(unit_distance);
   if (samples.texels) {
     r.lightmap = in.lightmap;
