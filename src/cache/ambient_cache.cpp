@@ -20,6 +20,7 @@
 #include "core/parallel.h"
 #include "core/timer.h"
 #include "points/spatial_order.h"
+#include "reference/monte_carlo.h"
 
 namespace aobox {
 
@@ -36,9 +37,9 @@ CacheOptions cache_preset(const std::string& quality) {
 }
 
 std::vector<std::pair<const char*, double>> CacheStats::phase_seconds() const {
-  return {{"octree", seconds_octree},       {"records", seconds_records}, {"gather", seconds_gather},
-          {"near", seconds_near},           {"buffers", seconds_buffers}, {"evaluate", seconds_evaluate},
-          {"sharing", seconds_sharing},     {"smoothing", seconds_smoothing}, {"fallback", seconds_fallback},
+  return {{"octree", seconds_octree},   {"records", seconds_records},     {"gather", seconds_gather},
+          {"near", seconds_near},       {"buffers", seconds_buffers},     {"evaluate", seconds_evaluate},
+          {"sharing", seconds_sharing}, {"smoothing", seconds_smoothing}, {"fallback", seconds_fallback},
           {"texels", seconds_texels}};
 }
 
@@ -197,10 +198,10 @@ void fill_inspection(const CacheContext& ctx, const CacheState& s, CacheInspecti
   for (const Buffer& b : s.store.buffers) inspection.buffer_positions.push_back(b.position);
   inspection.point_source.assign(ctx.n, 0);
   for (size_t p = 0; p < ctx.n; ++p)
-    inspection.point_source[p] = ctx.points.normal[p] == Vec3f()  ? 3
-                                 : s.results.needs_fallback[p] ? 2
-                                 : s.sharing.shared[p]         ? 1
-                                                               : 0;
+    inspection.point_source[p] = ctx.points.normal[p] == Vec3f() ? 3
+                                 : s.results.needs_fallback[p]   ? 2
+                                 : s.sharing.shared[p]           ? 1
+                                                                 : 0;
 }
 
 // The buffer rays per point the cache would trace: every octree corner a
@@ -208,15 +209,30 @@ void fill_inspection(const CacheContext& ctx, const CacheState& s, CacheInspecti
 // overstates what the lazy buffers trace (bunny 254 predicted / 191 traced,
 // armadillo's scan 226 / 127) but orders the meshes as their speed-ups do
 // (docs/cache.md; Cache.WhereSharingCannotPayThePointsAreBakedByMonteCarlo).
-double predict_buffer_rays(const CacheContext& ctx) {
+double predict_buffer_rays(const AmbientOctree& octree, int cell_count, int cell_rays, size_t points) {
   std::vector<uint64_t> corners;
-  corners.reserve(ctx.octree.leaves().size() * 8);
-  for (const auto& leaf : ctx.octree.leaves())
-    for (int c = 0; c < 8; ++c) corners.push_back(ctx.octree.corner_key(leaf, c));
+  corners.reserve(octree.leaves().size() * 8);
+  for (const auto& leaf : octree.leaves())
+    for (int c = 0; c < 8; ++c) corners.push_back(octree.corner_key(leaf, c));
   std::sort(corners.begin(), corners.end());
   corners.erase(std::unique(corners.begin(), corners.end()), corners.end());
-  return double(corners.size()) * 0.5 * double(ctx.cell_count) * double(ctx.options.cell_rays) /
-         std::max<double>(1.0, double(ctx.n));
+  return double(corners.size()) * 0.5 * double(cell_count) * double(cell_rays) / std::max<double>(1.0, double(points));
+}
+
+bool sharing_cannot_pay(const CacheOptions& clamped, double predicted_buffer_rays) {
+  return clamped.direct_threshold > 0 &&
+         predicted_buffer_rays > double(clamped.direct_threshold) * double(clamped.direct_rays);
+}
+
+// What the cache view shows of a direct bake: the boxes the decision saw,
+// every point Monte Carlo's (2) or without a normal (3).
+void fill_direct_inspection(const AmbientOctree& octree, const SamplePoints& points, CacheInspection& inspection) {
+  inspection.boxes.clear();
+  for (const auto& leaf : octree.leaves()) inspection.boxes.push_back(octree.leaf_box(leaf));
+  inspection.buffer_positions.clear();
+  inspection.point_source.assign(points.size(), 2);
+  for (size_t p = 0; p < points.size(); ++p)
+    if (points.normal[p] == Vec3f()) inspection.point_source[p] = 3;
 }
 
 // Every point by the fallback stage at direct_rays: what `--method mc --rays
@@ -249,10 +265,10 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
   Stopwatch clock;
   const CacheContext ctx(scene, points, caller_index, options);
   add_octree_stats(ctx.octree, stats);
-  stats.predicted_buffer_rays = predict_buffer_rays(ctx);
+  stats.predicted_buffer_rays = predict_buffer_rays(ctx.octree, ctx.cell_count, ctx.options.cell_rays, ctx.n);
   stats.seconds_octree = clock.seconds();
   const CacheOptions& o = ctx.options.clamped;
-  if (o.direct_threshold > 0 && stats.predicted_buffer_rays > double(o.direct_threshold) * double(o.direct_rays)) {
+  if (sharing_cannot_pay(o, stats.predicted_buffer_rays)) {
     clock.restart();
     std::vector<float> values = bake_directly(ctx, o.direct_rays, stats, inspection);
     stats.seconds_fallback = clock.seconds();
@@ -295,6 +311,40 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
   return std::move(s.results.value);
 }
 
+// The decision of direct_threshold, taken before anything is built where
+// the octree's size rule alone (no BVH, no box test, no reordering of the
+// points) already predicts more buffer rays than sharing can pay for: its
+// leaves are a subset of the full octree's, so its prediction is a lower
+// bound of the full one (bunny00 and the human decide here). Returns false,
+// having changed nothing, otherwise.
+bool bake_directly_before_building(const TracedScene& scene, const SamplePoints& points, const CacheOptions& options,
+                                   const ProgressCallback& progress, std::vector<float>& values, CacheStats& stats,
+                                   CacheInspection* inspection) {
+  Stopwatch clock;
+  const CacheOptions clamped = clamp_cache_options(options);
+  if (clamped.direct_threshold <= 0) return false;
+  const AmbientOctree sizes_only(points, nullptr, octree_options_of(clamped));
+  const double lower_bound = predict_buffer_rays(sizes_only, CubeCells(clamped.buffer_resolution).count(),
+                                                 clamped.buffer_cell_rays, points.size());
+  if (!sharing_cannot_pay(clamped, lower_bound)) return false;
+  stats.points = points.size();
+  add_octree_stats(sizes_only, stats);
+  stats.predicted_buffer_rays = lower_bound;
+  stats.seconds_octree = clock.seconds();
+  MonteCarloOptions mc;
+  mc.rays = clamped.direct_rays;
+  mc.seed = clamped.seed;
+  mc.max_distance = clamped.max_distance > 0 ? clamped.max_distance : INFINITY;
+  MonteCarloStats mc_stats;
+  values = bake_monte_carlo(scene, scene.frame(), points, mc, progress, &mc_stats);
+  stats.points_direct = points.size();
+  stats.points_without_normal = mc_stats.points_without_normal;
+  stats.rays_direct = mc_stats.rays_traced;
+  stats.seconds_fallback = mc_stats.seconds;
+  if (inspection) fill_direct_inspection(sizes_only, points, *inspection);
+  return true;
+}
+
 }  // namespace
 
 std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& points, const CacheOptions& options,
@@ -303,6 +353,12 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
   // neighbours; numbered in spatial order, consecutive points share BVH
   // nodes, boxes and buffers in the caches (points/spatial_order.h). The
   // points are renumbered here and the results put back in the caller's order.
+  CacheStats early;
+  std::vector<float> direct;
+  if (bake_directly_before_building(scene, points, options, progress, direct, early, inspection)) {
+    if (stats) *stats = early;
+    return direct;
+  }
   const size_t n = points.size();
   const std::vector<uint32_t> order = spatial_order(points.position);
   std::vector<uint32_t> rank(n);

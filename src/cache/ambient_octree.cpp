@@ -16,7 +16,6 @@ namespace {
 constexpr int kBits = AmbientOctree::kMaxDepth;
 constexpr uint32_t kLattice = 1u << kBits;
 
-
 // Representative points of a node for the multi-surface test: a few spread
 // over its Morton-ordered range (testing every point would cost as much as
 // the bake).
@@ -24,7 +23,7 @@ constexpr uint32_t kRepresentatives = 2;
 
 }  // namespace
 
-AmbientOctree::AmbientOctree(const SamplePoints& points, const TriangleBvh& bvh, const OctreeOptions& options) {
+AmbientOctree::AmbientOctree(const SamplePoints& points, const TriangleBvh* bvh, const OctreeOptions& options) {
   const float k = std::clamp(options.box_size, 4.0f, 32.0f);
   point_leaf_.assign(points.size(), UINT32_MAX);
 
@@ -85,7 +84,7 @@ AmbientOctree::AmbientOctree(const SamplePoints& points, const TriangleBvh& bvh,
             smallest = std::fmin(smallest, s_min(keyed[i].second));
           }
           refine = size > largest;
-          if (!refine && size > smallest) {
+          if (!refine && bvh && size > smallest) {
             Box3f box{root_lo_ + Vec3f(float(node.x), float(node.y), float(node.z)) * size,
                       root_lo_ + Vec3f(float(node.x + 1), float(node.y + 1), float(node.z + 1)) * size};
             Box3f grown{box.lo - Vec3f(0.5f * size, 0.5f * size, 0.5f * size),
@@ -94,8 +93,8 @@ AmbientOctree::AmbientOctree(const SamplePoints& points, const TriangleBvh& bvh,
             uint32_t reps = std::min(count, kRepresentatives);
             for (uint32_t r = 0; r < reps && !refine; ++r) {
               uint32_t p = keyed[node.begin + (uint64_t(count) * r) / reps + (count / reps) / 2].second;
-              refine = bvh.any_in_box_front(grown, points.position[p], points.normal[p],
-                                            options.refine_tolerance * size, options.refine_facing);
+              refine = bvh->any_in_box_front(grown, points.position[p], points.normal[p],
+                                             options.refine_tolerance * size, options.refine_facing);
               tests.fetch_add(1, std::memory_order_relaxed);
             }
           }
@@ -150,7 +149,8 @@ uint64_t AmbientOctree::corner_key(const Leaf& leaf, int corner) const {
 
 Vec3f AmbientOctree::corner_position(uint64_t key) const {
   float unit = root_size_ / float(kLattice);
-  return root_lo_ + Vec3f(float(compact_bits3(key)), float(compact_bits3(key >> 1)), float(compact_bits3(key >> 2))) * unit;
+  return root_lo_ +
+         Vec3f(float(compact_bits3(key)), float(compact_bits3(key >> 1)), float(compact_bits3(key >> 2))) * unit;
 }
 
 }  // namespace aobox

@@ -11,7 +11,7 @@
 namespace aobox {
 
 struct OctreeOptions {
-  float box_size = 8.0f;          // k: refine while the edge > k x local spacing
+  float box_size = 8.0f;           // k: refine while the edge > k x local spacing
   float refine_tolerance = 0.05f;  // multi-surface test tolerance, x box size
   float refine_facing = 0.0f;      // ... counting only surfaces whose normal n' has n'.n < this
 };
@@ -30,8 +30,10 @@ class AmbientOctree {
   // holds more than one surface (some of its points sees, in the node grown by
   // half its size, geometry more than tolerance x size above its tangent
   // plane) and its edge still exceeds the points' spacing. Nodes without
-  // points are never created.
-  AmbientOctree(const SamplePoints& points, const TriangleBvh& bvh, const OctreeOptions& options);
+  // points are never created. Without a BVH only (a) refines: the leaves
+  // are then a subset of the full octree's, bought without a box test
+  // (ambient_cache.cpp decides with them whether to build the rest).
+  AmbientOctree(const SamplePoints& points, const TriangleBvh* bvh, const OctreeOptions& options);
 
   const std::vector<Leaf>& leaves() const { return leaves_; }
   uint32_t leaf_of(size_t point) const { return point_leaf_[point]; }  // UINT32_MAX: no box (no normal)

@@ -8,8 +8,6 @@
 
 namespace aobox {
 
-namespace {
-
 OctreeOptions octree_options_of(const CacheOptions& options) {
   OctreeOptions o;
   o.box_size = options.box_size;
@@ -17,6 +15,8 @@ OctreeOptions octree_options_of(const CacheOptions& options) {
   o.refine_facing = options.refine_facing;
   return o;
 }
+
+namespace {
 
 float root_size_of(const AmbientOctree& octree) {
   return octree.leaves().empty() ? 1.0f : octree.leaf_size({0, 0, 0, 0});
@@ -69,7 +69,7 @@ CacheContext::CacheContext(const TracedScene& scene_, const SamplePoints& points
       cell_count(cells.count()),
       span((R % 2 == 0 && R >= 4) ? 2 : 1),
       bvh(scene_.local_positions(), scene_.triangles()),
-      octree(points_, bvh, octree_options_of(options.clamped)),
+      octree(points_, &bvh, octree_options_of(options.clamped)),
       root_size(root_size_of(octree)),
       shallowest_leaf(shallowest_leaf_of(octree)),
       t_far(options.bounded ? options.max_distance + 2.0f * kSqrt3 * root_size / float(1u << shallowest_leaf)
