@@ -66,6 +66,18 @@ int fill_packet(const Ray* rays, size_t n, Packet& p, int* valid, Origin&& origi
       p.flags[i] = 0;
       valid[i] = -1;
     } else {
+      // An inactive lane still holds a well-formed ray (Embree's debug
+      // checks read every lane of a coherent packet; stale stack memory
+      // failed them under valgrind): unit direction, t_far below t_near.
+      p.org_x[i] = p.org_y[i] = p.org_z[i] = 0.0f;
+      p.dir_x[i] = p.dir_y[i] = 0.0f;
+      p.dir_z[i] = 1.0f;
+      p.tnear[i] = 0.0f;
+      p.tfar[i] = -INFINITY;
+      p.time[i] = 0.0f;
+      p.mask[i] = 0u;
+      p.id[i] = 0;
+      p.flags[i] = 0;
       valid[i] = 0;
     }
   }
@@ -163,8 +175,8 @@ bool contact_callback(RTCPointQueryFunctionArguments* args) {
   if (distance_to_triangle(s->origin, a, b, c) > s->tolerance) return false;
   n = n * (1.0 / len);
   for (size_t i = 0; i < s->count; ++i)
-    if (dot(s->planes[i].normal, n) > 1.0 - 1e-12 && std::fabs(dot(s->origin - s->planes[i].point, n) -
-                                                                  dot(s->origin - a, n)) <= 1e-3 * s->tolerance)
+    if (dot(s->planes[i].normal, n) > 1.0 - 1e-12 &&
+        std::fabs(dot(s->origin - s->planes[i].point, n) - dot(s->origin - a, n)) <= 1e-3 * s->tolerance)
       return false;  // the same plane again (a neighbouring triangle)
   if (s->count < ContactSearch::kMax) s->planes[s->count++] = {a, n};
   return false;
@@ -341,10 +353,10 @@ void TracedScene::intersect(const Ray* rays, size_t count, float* t_hit, uint32_
   intersect_packets(
       impl_->scene, rays, count, [&](const Ray& r) { return impl_->contact_origin(r); },
       [&](size_t k, const RTCRayHit16& packet, int i) {
-    bool hit = packet.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
-    t_hit[k] = hit ? packet.ray.tfar[i] : INFINITY;
-    if (triangle) triangle[k] = hit ? packet.hit.primID[i] : UINT32_MAX;
-  });
+        bool hit = packet.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
+        t_hit[k] = hit ? packet.ray.tfar[i] : INFINITY;
+        if (triangle) triangle[k] = hit ? packet.hit.primID[i] : UINT32_MAX;
+      });
 }
 
 void TracedScene::intersect_hits(const Ray* rays, size_t count, RayHit* hits) const {
@@ -352,14 +364,14 @@ void TracedScene::intersect_hits(const Ray* rays, size_t count, RayHit* hits) co
   intersect_packets(
       impl_->scene, rays, count, [](const Ray& r) { return r.origin; },
       [&](size_t k, const RTCRayHit16& packet, int i) {
-    RayHit& h = hits[k];
-    h = RayHit();
-    if (packet.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) return;
-    h.t = packet.ray.tfar[i];
-    h.triangle = packet.hit.primID[i];
-    h.u = packet.hit.u[i];
-    h.v = packet.hit.v[i];
-  });
+        RayHit& h = hits[k];
+        h = RayHit();
+        if (packet.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) return;
+        h.t = packet.ray.tfar[i];
+        h.triangle = packet.hit.primID[i];
+        h.u = packet.hit.u[i];
+        h.v = packet.hit.v[i];
+      });
 }
 
 void TracedScene::triangles_near(const Box3f& box, const std::function<bool(uint32_t)>& visit) const {
