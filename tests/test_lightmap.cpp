@@ -278,6 +278,46 @@ TEST(Lightmap, CacheInterpolatesMostOfALargeFlatChart) {
   EXPECT_GT(shadowed, 0.05 * R * R);  // the scene has a shadow to interpolate
 }
 
+// The texel gather's probed border fill (cache/texel_gather.cpp,
+// kProbeRays, kProbeTolerance): the cellar's charts are its triangles, so a
+// third of its texels lie on chart borders, some of them at contacts where
+// a texel reads far darker than every neighbour. Those must be caught by
+// their probe and computed: without the probe check the worst texel at
+// 512^2 is 0.99 off a Monte Carlo bake, with it 0.30.
+TEST(Lightmap, ProbedBorderTexelsStayWithinTheirProbe) {
+  std::string dir = test::temp_dir("lm-probe");
+  BakeJob job;
+  job.input = std::string(AOBOX_MESHES) + "/cellar.obj";
+  job.distance.fraction_of_diagonal = true;
+  job.distance.value = 0.1;
+  job.lightmap.texels = 512;
+  job.lightmap.padding = 0;
+  job.method = BakeMethod::cache;
+  job.cache = cache_preset("default");
+  job.output = dir + "/cache.exr";
+  BakeSummary cache = run_bake(job);
+  job.method = BakeMethod::monte_carlo;
+  job.monte_carlo.rays = 256;
+  job.output = dir + "/mc.exr";
+  run_bake(job);
+  const CacheStats& s = cache.cache_stats;
+  EXPECT_GT(s.texels_probed, 1000u);
+  Lightmap a = read_lightmap_exr(dir + "/cache.exr").map, b = read_lightmap_exr(dir + "/mc.exr").map;
+  ASSERT_EQ(a.value.size(), b.value.size());
+  float worst = 0;
+  double sum = 0, baked = 0;
+  for (size_t i = 0; i < a.value.size(); ++i) {
+    if (a.state[i] != TexelState::baked || b.state[i] != TexelState::baked) continue;
+    const float e = std::fabs(a.value[i] - b.value[i]);
+    worst = std::max(worst, e);
+    sum += double(e) * e;
+    ++baked;
+  }
+  ASSERT_GT(baked, 20000);
+  EXPECT_LT(worst, 0.5f);
+  EXPECT_LT(std::sqrt(sum / baked), 0.025);
+}
+
 TEST(Lightmap, InsideGeometryTexelsAreMarkedAndFilled) {
   // A floor 2 x 2 with its own UV chart, and a closed box standing on it that
   // covers the floor's middle: floor texels under the box see its inside.

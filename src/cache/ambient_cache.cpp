@@ -66,6 +66,7 @@ std::map<std::string, double> CacheStats::as_map() const {
       {"points_without_normal", double(points_without_normal)},
       {"texels_computed", double(texels_computed)},
       {"texels_interpolated", double(texels_interpolated)},
+      {"texels_probed", double(texels_probed)},
       {"rays_texels", double(rays_texels)},
       {"texels_inside", double(texels_inside)},
       {"predicted_buffer_rays", predicted_buffer_rays},

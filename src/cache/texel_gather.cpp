@@ -54,8 +54,8 @@ TexelImage make_texel_image(const TexelGrid& grid) {
 // Computes the listed texels (all their samples) with the Monte Carlo baker.
 // Leaves out of `texels` those the grid's inside test finds inside
 // geometry (marked not baked, listed in stats.inside).
-std::vector<uint32_t> drop_inside_texels(const TexelGrid& grid, const std::vector<uint32_t>& texels,
-                                         TexelImage& image, TexelGatherStats& stats) {
+std::vector<uint32_t> drop_inside_texels(const TexelGrid& grid, const std::vector<uint32_t>& texels, TexelImage& image,
+                                         TexelGatherStats& stats) {
   if (!grid.inside_test || texels.empty()) return texels;
   std::vector<uint32_t> covered(texels.size());
   for (size_t i = 0; i < texels.size(); ++i) covered[i] = uint32_t((*grid.slot)[texels[i]]);
@@ -282,8 +282,8 @@ std::vector<std::pair<int, int>> child_cells(const std::vector<std::pair<int, in
 constexpr int kMinNeighbours = 3;
 
 // The mean of t's computed mesh neighbours when they allow it, else < 0.
-float neighbour_mean(const SamplePoints& points, const TexelGatherOptions& options, const TexelImage& image,
-                     size_t t, float cos_normal) {
+float neighbour_mean(const SamplePoints& points, const TexelGatherOptions& options, const TexelImage& image, size_t t,
+                     float cos_normal) {
   const uint32_t p = image.first_sample[t];
   float lo = INFINITY, hi = -INFINITY;
   double sum = 0;
@@ -320,6 +320,81 @@ uint64_t fill_from_neighbours(const SamplePoints& points, const TexelGatherOptio
   return filled;
 }
 
+// A border texel that fill_from_neighbours could not read (fewer than three
+// computed neighbours) is estimated from its computed and interpolated mesh
+// neighbours alike, then checked with a probe: kProbeRays Monte Carlo rays of
+// its own, an eighth of a computed texel's at the default preset. The
+// estimate stands when the probe is within kProbeTolerance of it; otherwise
+// the texel is computed in full. The probe catches what the neighbours
+// cannot see: a texel at a contact or in a crevice one texel wide reads 0.5
+// below all of its neighbours. On the cellar (1024^2, D = 10%) without the
+// probe: max error 0.55, RMSE 0.0106; 8 rays within 0.3: max 0.39; 16 rays
+// within 0.12 to 0.2 (and 32 within 0.12): max 0.25 as before the probes,
+// RMSE 0.0079 against 0.0076, computed texels 32.5% -> 25.8%
+// (docs/lightmaps.md; Lightmap.ProbedBorderTexelsStayWithinTheirProbe).
+constexpr uint32_t kProbeRays = 16;
+constexpr float kProbeTolerance = 0.15f;
+
+// The mean of t's computed and interpolated mesh neighbours when at least
+// kMinNeighbours of them face its way, lie within reach and agree within the
+// spread, else < 0.
+float neighbour_estimate(const SamplePoints& points, const TexelGatherOptions& options, const TexelImage& image,
+                         size_t t, float cos_normal) {
+  const uint32_t p = image.first_sample[t];
+  float lo = INFINITY, hi = -INFINITY;
+  double sum = 0;
+  int count = 0;
+  for (uint32_t i = points.neighbor_offsets[p]; i < points.neighbor_offsets[p + 1]; ++i) {
+    const uint32_t q = points.neighbors[i], u = image.texel_of_sample[q];
+    if (u == t || (image.state[u] != kComputed && image.state[u] != kInterpolated)) continue;
+    if (dot(points.normal[q], points.normal[p]) < cos_normal ||
+        length(points.position[q] - points.position[p]) > options.reach * 1.5f * points.spacing[p])
+      return -1.0f;
+    lo = std::fmin(lo, image.value[u]);
+    hi = std::fmax(hi, image.value[u]);
+    sum += image.value[u];
+    ++count;
+  }
+  return count >= kMinNeighbours && hi - lo <= options.spread ? float(sum / double(count)) : -1.0f;
+}
+
+// Estimates every unknown texel it can, probes the estimates (in one Monte
+// Carlo batch, seeded apart from the computed texels), and keeps those the
+// probe confirms. Returns the texels filled.
+uint64_t fill_with_probes(const TracedScene& scene, const SamplePoints& points, const TexelGrid& grid,
+                          const TexelGatherOptions& options, TexelImage& image, TexelGatherStats& stats) {
+  const float cos_normal = std::cos(options.normal_degrees * kPi / 180.0f);
+  std::vector<float> estimate(image.state.size(), -1.0f);
+  parallel_for(image.state.size(), 4096, [&](size_t b, size_t e) {
+    for (size_t t = b; t < e; ++t)
+      if (image.state[t] == kUnknown) estimate[t] = neighbour_estimate(points, options, image, t, cos_normal);
+  });
+  std::vector<uint32_t> candidates, probe_samples;
+  for (size_t t = 0; t < image.state.size(); ++t)
+    if (estimate[t] >= 0) {
+      candidates.push_back(uint32_t(t));
+      probe_samples.push_back(image.first_sample[t] + uint32_t(grid.samples_per_texel / 2));
+    }
+  if (candidates.empty()) return 0;
+  MonteCarloOptions mc;
+  mc.rays = kProbeRays;
+  mc.seed = options.seed ^ 0x9e3779b97f4a7c15ull;  // directions apart from the texel's own computation
+  mc.max_distance = options.max_distance;
+  MonteCarloStats mc_stats;
+  const std::vector<float> probe = bake_monte_carlo(scene, scene.frame(), points, mc, {}, &mc_stats, &probe_samples);
+  stats.rays += mc_stats.rays_traced;
+  uint64_t filled = 0;
+  for (size_t i = 0; i < candidates.size(); ++i) {
+    const uint32_t t = candidates[i];
+    if (std::fabs(probe[i] - estimate[t]) > kProbeTolerance) continue;
+    image.value[t] = estimate[t];
+    image.state[t] = kInterpolated;
+    ++filled;
+  }
+  stats.texels_probed += candidates.size();
+  return filled;
+}
+
 }  // namespace
 
 std::vector<float> bake_texels_adaptively(const TracedScene& scene, const TexelGrid& grid, const SamplePoints& points,
@@ -340,9 +415,11 @@ std::vector<float> bake_texels_adaptively(const TracedScene& scene, const TexelG
       if (image.state[image.index(x, y)] == kUnknown) first.push_back(uint32_t(image.index(x, y)));
   // Cells at the image's right and bottom edges end at the last column or row.
   for (int y = 0; y < image.height; y += step)
-    if (image.state[image.index(image.width - 1, y)] == kUnknown) first.push_back(uint32_t(image.index(image.width - 1, y)));
+    if (image.state[image.index(image.width - 1, y)] == kUnknown)
+      first.push_back(uint32_t(image.index(image.width - 1, y)));
   for (int x = 0; x < image.width; x += step)
-    if (image.state[image.index(x, image.height - 1)] == kUnknown) first.push_back(uint32_t(image.index(x, image.height - 1)));
+    if (image.state[image.index(x, image.height - 1)] == kUnknown)
+      first.push_back(uint32_t(image.index(x, image.height - 1)));
   std::sort(first.begin(), first.end());
   first.erase(std::unique(first.begin(), first.end()), first.end());
   ProgressCounter counter(progress, "texels", size_t(std::log2(double(step))) + 2);
@@ -354,6 +431,7 @@ std::vector<float> bake_texels_adaptively(const TracedScene& scene, const TexelG
     std::vector<std::pair<int, int>> split = interpolate_cells(points, options, cells, s, image);
     // Before the last level computes every texel left, the chart borders try their mesh neighbours.
     if (s == 2) fill_from_neighbours(points, options, image);
+    if (s == 2) fill_with_probes(scene, points, grid, options, image, stats);
     std::vector<uint32_t> next = lattice_texels(image, split, s / 2);
     compute_texels(scene, points, grid, options, next, image, sample_values, stats);
     stats.computed_per_step.push_back(centres.size() + next.size());
@@ -362,6 +440,7 @@ std::vector<float> bake_texels_adaptively(const TracedScene& scene, const TexelG
   }
   // What no cell could fill (cells of spacing 1 have no texel inside).
   fill_from_neighbours(points, options, image);
+  fill_with_probes(scene, points, grid, options, image, stats);
   std::vector<uint32_t> rest;
   for (size_t t = 0; t < image.state.size(); ++t)
     if (image.state[t] == kUnknown) rest.push_back(uint32_t(t));
