@@ -37,6 +37,7 @@ find_package(OpenEXR 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(fmt REQUIRED)
+find_package(TinyGLTF REQUIRED)  # Debian's shared libtinygltf (README.Debian)
 
 # Debian's OpenSubdivConfig.cmake imports a libosdCPU.a the package does not
 # ship, so it fails even when not REQUIRED: find the header and library directly.
@@ -57,7 +58,8 @@ target_compile_definitions(aobox_core PUBLIC AOBOX_VERSION="${PROJECT_VERSION}")
 target_compile_options(aobox_core PRIVATE -Wall -Wextra)
 target_link_libraries(aobox_core
   PUBLIC TBB::tbb
-  PRIVATE embree OpenMeshCore OpenEXR::OpenEXR nlohmann_json::nlohmann_json fmt::fmt aobox_opensubdiv)
+  PRIVATE embree OpenMeshCore OpenEXR::OpenEXR nlohmann_json::nlohmann_json fmt::fmt aobox_opensubdiv
+          TinyGLTF::TinyGLTF)
 
 # --- The CLI: a thin layer over the library ------------------------------------
 file(GLOB AOBOX_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tools/aobox/*.cpp)

@@ -1,9 +1,9 @@
 // libFuzzer target: arbitrary bytes through load -> check -> normals ->
 // scene -> Monte Carlo bake (4 rays) and cache bake (small buffers), as each
-// of the four mesh formats.
+// of the six mesh formats; glTF inputs are also written back baked.
 //
 // Every input is written to a temporary file once per suffix (.obj, .ply,
-// .off, .stl) and read with read_mesh, the function the CLI uses. An
+// .off, .stl, .gltf, .glb) and read with read_mesh, the function the CLI uses. An
 // aobox::Error is the expected way to refuse bad input; anything else that
 // escapes (another exception, a crash, a sanitizer report, a hang past
 // -timeout) is a finding. A mesh that loads is checked, baked, and its
@@ -23,6 +23,7 @@
 #include "cache/ambient_cache.h"
 #include "core/error.h"
 #include "core/parallel.h"
+#include "mesh/gltf_io.h"
 #include "mesh/mesh_check.h"
 #include "mesh/mesh_io.h"
 #include "mesh/unit_frame.h"
@@ -64,6 +65,13 @@ void load_and_bake(const std::string& path) {
   std::vector<float> a = aobox::bake_monte_carlo(*scene, scene->frame(), points, options);
   for (float value : a)
     if (!(std::isfinite(value) && value >= 0.0f && value <= 1.0f)) std::abort();
+  if (aobox::is_gltf_path(path)) {
+    try {
+      aobox::write_gltf_vertex_bake(path, path + ".out.glb", a);
+    } catch (const aobox::Error&) {
+    }
+    std::remove((path + ".out.glb").c_str());
+  }
   // The cache's octree, box tests, buffers and sharing see the same input;
   // small buffers and few fallback rays keep each run cheap.
   aobox::CacheOptions cache;
@@ -80,7 +88,7 @@ void load_and_bake(const std::string& path) {
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static const std::string folder = scratch_folder();
   static aobox::ThreadLimit one_thread(1);  // cheaper per input; the output does not depend on it
-  for (const char* suffix : {"obj", "ply", "off", "stl"}) {
+  for (const char* suffix : {"obj", "ply", "off", "stl", "gltf", "glb"}) {
     std::string path = folder + "/input." + suffix;
     std::FILE* f = std::fopen(path.c_str(), "wb");
     if (!f) std::abort();

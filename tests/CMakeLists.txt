@@ -43,6 +43,8 @@ add_dependencies(test_compare_foreign aobox)
 aobox_test(test_lightmap OpenEXR::OpenEXR)
 target_include_directories(test_lightmap PRIVATE ${STB_INCLUDE_DIR})
 add_dependencies(test_lightmap aobox)
+aobox_test(test_gltf TinyGLTF::TinyGLTF)
+add_dependencies(test_gltf aobox)
 
 # Blender's Cycles through tools/blender-bake.sh: one small vertex bake and one
 # small image bake, read back by `aobox compare`. Registered only when Blender

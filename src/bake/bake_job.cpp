@@ -9,6 +9,7 @@
 #include "core/error.h"
 #include "core/parallel.h"
 #include "core/timer.h"
+#include "mesh/gltf_io.h"
 #include "mesh/mesh_io.h"
 #include "output/atomic_file.h"
 #include "output/mesh_writer.h"
@@ -17,9 +18,7 @@
 
 namespace aobox {
 
-const char* to_string(BakeMethod method) {
-  return method == BakeMethod::monte_carlo ? "mc" : "cache";
-}
+const char* to_string(BakeMethod method) { return method == BakeMethod::monte_carlo ? "mc" : "cache"; }
 
 DistanceSpec parse_distance(const std::string& text) {
   DistanceSpec spec;
@@ -33,7 +32,9 @@ DistanceSpec parse_distance(const std::string& text) {
   char* end = nullptr;
   double v = std::strtod(number.c_str(), &end);
   if (number.empty() || end != number.c_str() + number.size() || errno == ERANGE || std::isnan(v))
-    throw Error(ErrorCode::usage, "--distance '" + text + "' is not a number (world units, or a percentage of the bounding-box diagonal such as 5%)");
+    throw Error(ErrorCode::usage,
+                "--distance '" + text +
+                    "' is not a number (world units, or a percentage of the bounding-box diagonal such as 5%)");
   if (!(v > 0)) throw Error(ErrorCode::usage, "--distance must be positive, got '" + text + "'");
   spec.value = spec.fraction_of_diagonal ? v / 100.0 : v;
   return spec;
@@ -102,13 +103,30 @@ void check_job_outputs(const BakeJob& job) {
     ensure_distinct_outputs(job.report_path, job.cache_view_path, "--report and --cache-view");
 }
 
+void check_gltf_output(const BakeJob& job) {
+  if (!is_gltf_path(job.output)) return;
+  if (!is_gltf_path(job.input))
+    throw file_error(ErrorCode::usage, job.output,
+                     "a glTF output is the input's scene written back: it needs a .gltf or .glb input (write .ply or "
+                     ".obj instead)");
+  if (job.subdivision.levels > 0)
+    throw Error(ErrorCode::usage, "--subdivide changes the vertices a glTF output writes back: drop one of them");
+  if (job.lightmap.texels > 0 && job.lightmap.unwrap)
+    throw Error(ErrorCode::usage,
+                "--unwrap makes UVs a glTF output would not carry: drop it, or write the lightmap as .exr or .png");
+  if (job.lightmap.texels > 0 && job.lightmap.srgb)
+    throw Error(ErrorCode::usage, "--srgb: a glTF occlusion texture is linear data (glTF 2.0 section 3.9.4)");
+}
+
 BakeSummary run_bake(const BakeJob& job) {
   check_job_outputs(job);
+  check_gltf_output(job);
   if (job.lightmap.texels > 0) return run_lightmap_bake(job);
   if (file_suffix(job.output) == "exr" || file_suffix(job.output) == "png")
     throw file_error(ErrorCode::usage, job.output, "a lightmap output needs --texels N (the lightmap resolution)");
-  if (file_suffix(job.output) != "ply" && file_suffix(job.output) != "obj")
-    throw file_error(ErrorCode::usage, job.output, "unknown output format (aobox writes .ply and .obj meshes)");
+  if (file_suffix(job.output) != "ply" && file_suffix(job.output) != "obj" && !is_gltf_path(job.output))
+    throw file_error(ErrorCode::usage, job.output,
+                     "unknown output format (aobox writes .ply and .obj meshes, and .gltf / .glb for a glTF input)");
   ensure_not_same_file(job.input, job.output);
   ensure_writable_target(job.output);
   if (!job.report_path.empty()) {
@@ -119,7 +137,8 @@ BakeSummary run_bake(const BakeJob& job) {
     if (job.method != BakeMethod::cache)
       throw Error(ErrorCode::usage, "--cache-view shows the cache's work: it needs --method cache");
     if (file_suffix(job.cache_view_path) != "ply" && file_suffix(job.cache_view_path) != "obj")
-      throw file_error(ErrorCode::usage, job.cache_view_path, "unknown output format (aobox writes .ply and .obj meshes)");
+      throw file_error(ErrorCode::usage, job.cache_view_path,
+                       "unknown output format (aobox writes .ply and .obj meshes)");
     ensure_not_same_file(job.input, job.cache_view_path);
     ensure_writable_target(job.cache_view_path);
   }
@@ -154,16 +173,19 @@ BakeSummary run_bake(const BakeJob& job) {
   MeshWriteOptions write_options;
   write_options.ascii = job.ascii;
   write_options.linear_colours = job.linear_colours;
-  write_options.comment = std::string("aobox ") + AOBOX_VERSION + " method=" + to_string(job.method) +
-                          (job.method == BakeMethod::cache
-                               ? " box-size=" + std::to_string(job.cache.box_size) +
-                                     " buffer-res=" + std::to_string(job.cache.buffer_resolution) +
-                                     " cell-rays=" + std::to_string(job.cache.buffer_cell_rays)
-                               : " rays=" + std::to_string(mc.rays)) +
-                          " seed=" + std::to_string(mc.seed);
+  write_options.comment =
+      std::string("aobox ") + AOBOX_VERSION + " method=" + to_string(job.method) +
+      (job.method == BakeMethod::cache ? " box-size=" + std::to_string(job.cache.box_size) +
+                                             " buffer-res=" + std::to_string(job.cache.buffer_resolution) +
+                                             " cell-rays=" + std::to_string(job.cache.buffer_cell_rays)
+                                       : " rays=" + std::to_string(mc.rays)) +
+      " seed=" + std::to_string(mc.seed);
   summary.unit.restore(mesh);
   summary.check.bounds = summary.unit.to_file(summary.check.bounds);
-  write_baked_mesh(job.output, mesh, normals, accessibility, write_options);
+  if (is_gltf_path(job.output))
+    summary.output_notes = write_gltf_vertex_bake(job.input, job.output, accessibility);
+  else
+    write_baked_mesh(job.output, mesh, normals, accessibility, write_options);
   if (!job.cache_view_path.empty()) {
     // Where each value came from, as lightmapper's debug view shows where it
     // interpolated: grey = traced by the cache itself, blue = interpolated
@@ -174,7 +196,8 @@ BakeSummary run_bake(const BakeJob& job) {
     MeshWriteOptions view = write_options;
     view.comment += " cache-view: grey own near field, blue shared, red fallback, yellow no normal";
     view.vertex_colours.resize(mesh.vertex_count());
-    for (size_t v = 0; v < mesh.vertex_count(); ++v) view.vertex_colours[v] = kSourceColour[inspection.point_source[v] & 3];
+    for (size_t v = 0; v < mesh.vertex_count(); ++v)
+      view.vertex_colours[v] = kSourceColour[inspection.point_source[v] & 3];
     write_baked_mesh(job.cache_view_path, mesh, normals, accessibility, view);
   }
   summary.seconds.write = clock.seconds();

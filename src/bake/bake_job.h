@@ -9,10 +9,10 @@
 #include <vector>
 
 #include "bake/lightmap_bake.h"
+#include "cache/ambient_cache.h"
 #include "core/progress.h"
 #include "mesh/mesh_check.h"
 #include "mesh/unit_frame.h"
-#include "cache/ambient_cache.h"
 #include "reference/monte_carlo.h"
 #include "subdivision/subdivision.h"
 
@@ -37,19 +37,19 @@ DistanceSpec parse_distance(const std::string& text);
 
 struct BakeJob {
   std::string input;
-  std::string output;             // .ply or .obj
-  std::string report_path;        // optional JSON report
-  std::string cache_view_path;    // --method cache: optional .ply/.obj coloured by where each value came from
+  std::string output;           // .ply, .obj, or for a glTF input .gltf / .glb
+  std::string report_path;      // optional JSON report
+  std::string cache_view_path;  // --method cache: optional .ply/.obj coloured by where each value came from
   BakeMethod method = BakeMethod::monte_carlo;
   MonteCarloOptions monte_carlo;  // rays, seed (max_distance is set from `distance`)
   CacheOptions cache;             // --method cache: preset and overrides (seed, max_distance set from the job)
   DistanceSpec distance;
-  int threads = 0;                // 0 = all hardware threads
+  int threads = 0;  // 0 = all hardware threads
   bool ascii = false;
-  bool linear_colours = false;    // mesh output: grey colours = ao itself (default: sRGB-encoded ao)
-  SubdivisionOptions subdivision; // applied right after loading; levels 0 = off
-  LightmapOptions lightmap;       // texels > 0: a lightmap bake, output .exr or .png
-  ProgressCallback progress;      // may be empty
+  bool linear_colours = false;     // mesh output: grey colours = ao itself (default: sRGB-encoded ao)
+  SubdivisionOptions subdivision;  // applied right after loading; levels 0 = off
+  LightmapOptions lightmap;        // texels > 0: a lightmap bake, output .exr or .png
+  ProgressCallback progress;       // may be empty
 };
 
 struct PhaseTimes {
@@ -61,7 +61,7 @@ struct BakeSummary {
   MeshCheck check;
   PhaseTimes seconds;
   uint64_t rays_traced = 0;
-  double max_distance = INFINITY;   // world units
+  double max_distance = INFINITY;  // world units
   // The frame the bake traced in (mesh/unit_frame.h); check.bounds are in it
   // during the bake and in file units in the finished summary.
   UnitFrame unit;
@@ -70,8 +70,14 @@ struct BakeSummary {
   CacheStats cache_stats;                      // --method cache: the same counters, by field
   SubdivisionStats subdivision;                // per level; empty levels when off
   double mean_accessibility = 0;
-  LightmapStats lightmap;                      // lightmap bakes only
+  LightmapStats lightmap;                 // lightmap bakes only
+  std::vector<std::string> output_notes;  // what a glTF writer chose, one sentence each, for the log
 };
+
+// Throws aobox::Error (usage) unless a glTF output (.gltf, .glb) can write
+// the job back: the input is glTF, its vertices are kept (no --subdivide)
+// and, for a lightmap, its UVs and colours are (no --unwrap, no --srgb).
+void check_gltf_output(const BakeJob& job);
 
 // The job's maximum distance in the unit frame's units (what the bakers
 // take); sets summary.max_distance in the file's units.

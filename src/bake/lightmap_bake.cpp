@@ -11,6 +11,7 @@
 #include "core/parallel.h"
 #include "core/path.h"
 #include "core/timer.h"
+#include "mesh/gltf_io.h"
 #include "mesh/mesh_io.h"
 #include "output/atomic_file.h"
 #include "output/mesh_writer.h"
@@ -46,9 +47,8 @@ std::string lightmap_warning_summary(const LightmapStats& s) {
 void check_lightmap_options(const LightmapOptions& lo) {
   if (lo.texels > 16384)  // 16384^2 floats are 1 GiB already
     throw Error(ErrorCode::usage, "--texels must be at most 16384");
-  if (lo.uv_set != 0)
-    throw Error(ErrorCode::usage,
-                "--uv-set " + std::to_string(lo.uv_set) + ": the meshes aobox reads carry one UV set (0)");
+  if (lo.uv_set < -1 || lo.uv_set > 1)  // -1: kUvSetPreferSecond
+    throw Error(ErrorCode::usage, "--uv-set " + std::to_string(lo.uv_set) + ": aobox reads UV set 0 or 1");
 }
 
 Mesh lightmap_layout(Mesh mesh, const std::string& input, const LightmapOptions& lo, LightmapStats& stats) {
@@ -186,8 +186,10 @@ Lightmap lightmap_from_samples(const LightmapSamples& s, const std::vector<float
 
 BakeSummary run_lightmap_bake(const BakeJob& job) {
   const LightmapOptions& lo = job.lightmap;
-  if (!is_lightmap_path(job.output))
-    throw file_error(ErrorCode::usage, job.output, "--texels writes a lightmap: the output must end in .exr or .png");
+  if (!is_lightmap_path(job.output) && !is_gltf_path(job.output))
+    throw file_error(ErrorCode::usage, job.output,
+                     "--texels writes a lightmap: the output must end in .exr or .png, or .gltf / .glb (the input's "
+                     "scene with the lightmap as occlusion texture)");
   check_lightmap_options(lo);
   ensure_not_same_file(job.input, job.output);
   ensure_writable_target(job.output);
@@ -246,11 +248,10 @@ BakeSummary run_lightmap_bake(const BakeJob& job) {
   wo.coverage = lo.coverage;
   wo.png_bits = lo.png_bits;
   wo.srgb = lo.srgb;
-  std::string method_options =
-      job.method == BakeMethod::cache
-          ? fmt::format("box-size={:g} buffer-res={} cell-rays={}", job.cache.box_size, job.cache.buffer_resolution,
-                        job.cache.buffer_cell_rays)
-          : fmt::format("rays={}", job.monte_carlo.rays);
+  std::string method_options = job.method == BakeMethod::cache
+                                   ? fmt::format("box-size={:g} buffer-res={} cell-rays={}", job.cache.box_size,
+                                                 job.cache.buffer_resolution, job.cache.buffer_cell_rays)
+                                   : fmt::format("rays={}", job.monte_carlo.rays);
   wo.attributes = {
       {"aoboxVersion", AOBOX_VERSION},
       {"aoboxInput", job.input},
@@ -266,7 +267,10 @@ BakeSummary run_lightmap_bake(const BakeJob& job) {
       {"aoboxValue", "accessibility, 1 = open, 0 = occluded; linear"}};
   summary.unit.restore(mesh);
   summary.check.bounds = summary.unit.to_file(summary.check.bounds);
-  write_lightmap(job.output, map, wo);
+  if (is_gltf_path(job.output))
+    summary.output_notes = write_gltf_occlusion_map(job.input, job.output, encode_lightmap_png(map, wo), ls.uv_set);
+  else
+    write_lightmap(job.output, map, wo);
   if (!unwrapped.empty()) {
     MeshWriteOptions mo;
     mo.comment = std::string("aobox ") + AOBOX_VERSION + " --unwrap layout for " + job.output;

@@ -23,7 +23,7 @@ struct LightmapOptions {
   bool srgb = false;      // PNG: sRGB-encoded values
   int supersample = 1;    // S x S samples per texel
   TexelNormals normals = TexelNormals::smooth;
-  int uv_set = 0;        // the meshes aobox reads carry one UV set: 0
+  int uv_set = -1;       // 0, 1 (glTF TEXCOORD_1), or -1 = kUvSetPreferSecond (gltf_io.h): 1 when the file has it
   bool unwrap = false;   // make a new layout and write OUT_unwrapped.obj beside the lightmap
   int inside_rays = 16;  // rays per texel for the inside-geometry test (0 = off)
 };
@@ -35,13 +35,14 @@ struct LightmapStats {
   size_t filled_without_value = 0;  // marked inside but no neighbour had a value
   double seconds_unwrap = 0, seconds_texels = 0, seconds_inside = 0, seconds_assemble = 0;
   std::string unwrapped_mesh;  // path written with --unwrap, else ""
+  int uv_set = 0;              // the UV set baked with (Mesh::uv_set)
   UnwrapStats unwrap;
 };
 
 // The pieces of a lightmap bake that `aobox sweep --texels` runs too, so the
 // sweep bakes exactly the samples `aobox bake --texels` bakes.
 
-// Throws aobox::Error (usage) unless texels <= 16384 and uv_set is 0.
+// Throws aobox::Error (usage) unless texels <= 16384 and uv_set is 0, 1 or -1.
 void check_lightmap_options(const LightmapOptions& options);
 
 // The layout step of the load phase: with --unwrap, `mesh` with a new UV

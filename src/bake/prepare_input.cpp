@@ -11,7 +11,9 @@ PreparedInput prepare_input(const InputOptions& options) {
 
   // Load phase: read, subdivide (timed on its own), lay out, check.
   Stopwatch clock;
-  in.mesh = read_mesh(options.path);
+  // Vertex bakes read no UVs for the bake itself: set 0, as the file has it.
+  in.mesh = read_mesh(options.path, {in.texels ? options.lightmap.uv_set : 0});
+  in.lightmap.uv_set = in.mesh.uv_set;
   // Scaled to unit size in double before anything becomes float (issue 17,
   // docs/stability.md); outputs get the file's positions back exactly.
   in.unit = to_unit_frame(in.mesh, options.path);

@@ -28,6 +28,9 @@ struct Mesh {
   // file had none. -1 marks a corner without a coordinate.
   std::vector<Vec2f> texcoords;
   std::vector<int32_t> corner_texcoord;
+  // Which of the file's UV sets `texcoords` holds: 0, or 1 for a glTF file's
+  // TEXCOORD_1 (the other formats carry one set).
+  int uv_set = 0;
 
   // Where the reader read the file other than by the letter of its format,
   // one phrase each ("1 PLY header line without a keyword read as a

@@ -1,4 +1,5 @@
-// Reading meshes (OBJ, PLY ascii/binary, OFF, STL) into aobox::Mesh.
+// Reading meshes (OBJ, PLY ascii/binary, OFF, STL; glTF 2.0 through gltf_io.h)
+// into aobox::Mesh.
 #pragma once
 
 #include <string>
@@ -13,6 +14,13 @@ namespace aobox {
 // coordinates, face indices out of range, faces with fewer than 3 vertices).
 // Never modifies the file.
 Mesh read_mesh(const std::string& path);
+
+struct MeshReadOptions {
+  // The UV set to read: 0, 1 (glTF's TEXCOORD_1; usage error for the other
+  // formats, which carry one set) or kUvSetPreferSecond (gltf_io.h).
+  int uv_set = 0;
+};
+Mesh read_mesh(const std::string& path, const MeshReadOptions& options);
 
 // read_mesh, and from a PLY file the per-vertex scalar property `property`
 // (any numeric PLY type, converted to float) into `values`, one per vertex.

@@ -17,13 +17,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <fstream>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <sstream>
 #include <unordered_map>
 
 #include "core/error.h"
+#include "mesh/gltf_io.h"
 #include "mesh/mesh_io.h"
 #include "mesh/prescan.h"
 
@@ -142,9 +143,7 @@ class MeshImporter final : public OM::IO::BaseImporter {
     vertex_has_texcoord[size_t(vh.idx())] = true;
     any_vertex_texcoord = true;
   }
-  void set_texcoord(OM::VertexHandle vh, const OM::Vec3f& t) override {
-    set_texcoord(vh, OM::Vec2f(t[0], t[1]));
-  }
+  void set_texcoord(OM::VertexHandle vh, const OM::Vec3f& t) override { set_texcoord(vh, OM::Vec2f(t[0], t[1])); }
   void set_point(OM::VertexHandle vh, const OM::Vec3f& p) override {
     if (valid_vertex(vh)) mesh_.positions[size_t(vh.idx())] = Vec3d(p[0], p[1], p[2]);
   }
@@ -196,9 +195,7 @@ class MeshImporter final : public OM::IO::BaseImporter {
     if (!mesh_.file_normals.empty()) mesh_.file_normals.resize(mesh_.vertex_count());
     return OM::VertexHandle(int(mesh_.vertex_count() - 1));
   }
-  bool valid_vertex(OM::VertexHandle vh) const {
-    return vh.is_valid() && size_t(vh.idx()) < mesh_.vertex_count();
-  }
+  bool valid_vertex(OM::VertexHandle vh) const { return vh.is_valid() && size_t(vh.idx()) < mesh_.vertex_count(); }
   void note_problem(const std::string& problem) {
     if (first_problem.empty()) first_problem = problem;
   }
@@ -366,8 +363,8 @@ ReadPlan prescan(const std::string& path, const std::string& suffix, uint64_t fi
 
 // OpenMesh's reader over the file or the plan's text, into `importer`.
 // Returns OpenMesh's verdict; `reason` is the first line it logged.
-bool read_with_openmesh(const std::string& path, const std::string& suffix, uint64_t file_bytes,
-                        const ReadPlan& plan, MeshImporter& importer, OM::IO::Options& options, std::string& reason) {
+bool read_with_openmesh(const std::string& path, const std::string& suffix, uint64_t file_bytes, const ReadPlan& plan,
+                        MeshImporter& importer, OM::IO::Options& options, std::string& reason) {
   OpenMeshLogCapture log;
   bool ok = false;
   try {
@@ -456,14 +453,22 @@ Mesh read_with_plan(const std::string& path, const std::string& suffix, uint64_t
 }
 
 // read_mesh, and the named per-vertex PLY property when `vertex_property` is set.
-Mesh read_mesh_impl(const std::string& path, const std::string* vertex_property, std::vector<float>* values) {
+Mesh read_mesh_impl(const std::string& path, const MeshReadOptions& options, const std::string* vertex_property,
+                    std::vector<float>* values) {
   if (values) values->clear();
   const uint64_t file_bytes = check_readable(path);
   std::string suffix = file_suffix(path);
+  if (is_gltf_path(path)) {
+    Mesh mesh = read_gltf_mesh(path, options.uv_set);
+    check_read_mesh(path, mesh);
+    return mesh;
+  }
   if (suffix != "obj" && suffix != "ply" && suffix != "off" && suffix != "stl")
     throw file_error(ErrorCode::invalid_input, path,
                      "unknown mesh format '" + (suffix.empty() ? std::string("(no suffix)") : "." + suffix) +
-                         "' (aobox reads .obj, .ply, .off, .stl)");
+                         "' (aobox reads .obj, .ply, .off, .stl, .gltf, .glb)");
+  if (options.uv_set == 1)
+    throw file_error(ErrorCode::usage, path, "has one UV set: --uv-set 1 needs a glTF file with TEXCOORD_1");
   Mesh mesh;
   try {
     ReadPlan plan = prescan(path, suffix, file_bytes);
@@ -486,10 +491,14 @@ Mesh read_mesh_impl(const std::string& path, const std::string* vertex_property,
 
 }  // namespace
 
-Mesh read_mesh(const std::string& path) { return read_mesh_impl(path, nullptr, nullptr); }
+Mesh read_mesh(const std::string& path) { return read_mesh_impl(path, {}, nullptr, nullptr); }
+
+Mesh read_mesh(const std::string& path, const MeshReadOptions& options) {
+  return read_mesh_impl(path, options, nullptr, nullptr);
+}
 
 Mesh read_mesh_with_vertex_property(const std::string& path, const std::string& property, std::vector<float>& values) {
-  return read_mesh_impl(path, &property, &values);
+  return read_mesh_impl(path, {}, &property, &values);
 }
 
 }  // namespace aobox

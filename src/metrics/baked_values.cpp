@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "mesh/gltf_io.h"
 #include "mesh/mesh_io.h"
 #include "mesh/obj_vertex_lines.h"
 #include "metrics/ply_vertex_colours.h"
@@ -59,9 +60,15 @@ std::vector<float> read_obj_vertex_red(const std::string& path) {
 
 BakedMesh read_baked_accessibility(const std::string& path) {
   std::string suffix = file_suffix(path);
-  if (suffix != "ply" && suffix != "obj")
-    throw file_error(ErrorCode::usage, path, "not a baked mesh (aobox reads values back from .ply and .obj)");
   BakedMesh baked;
+  if (is_gltf_path(path)) {
+    baked.accessibility = read_gltf_vertex_attribute(path, "_AO", baked.mesh);
+    baked.value_source = "_AO";
+    return baked;
+  }
+  if (suffix != "ply" && suffix != "obj")
+    throw file_error(ErrorCode::usage, path,
+                     "not a baked mesh (aobox reads values back from .ply, .obj, .gltf and .glb)");
   if (suffix == "ply") {
     baked.mesh = read_mesh_with_vertex_property(path, "ao", baked.accessibility);
     baked.value_source = "ao";

@@ -15,7 +15,7 @@ struct BakedMesh {
   // One value per vertex: accessibility (1 = open) for a bake, the signed
   // error test - reference for a heatmap written by `aobox compare`.
   std::vector<float> accessibility;
-  // Where the values came from: "ao" (aobox's PLY), "r" (aobox's OBJ), or for
+  // Where the values came from: "ao" (aobox's PLY), "r" (aobox's OBJ), "_AO" (glTF), or for
   // a PLY without `ao` (other bakers, Blender) "R" (red, or red = green =
   // blue on every vertex) or "luminance" (Rec. 709: the colours differ), with
   // the colour's PLY type, e.g. "R (float red)".
@@ -34,6 +34,8 @@ struct BakedMesh {
 //    writer), sRGB-decoded when the file's "# vertex colours:" comment says
 //    they are sRGB-encoded (the default since issue 18; 8 decimals), as is
 //    when linear (--linear-colours, and earlier bakes; 6 decimals).
+//  - glTF (.gltf, .glb): every primitive's _AO attribute, in the flattened
+//    scene's vertex order (gltf_io.h).
 // Throws aobox::Error: as read_mesh for the mesh itself; invalid_input naming
 // the file when a PLY has neither `ao` nor colours, an OBJ vertex has no colour, or a
 // value is NaN/Inf; usage for other formats.

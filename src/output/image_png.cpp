@@ -69,9 +69,8 @@ void chunk(std::vector<uint8_t>& png, const char* type, const std::vector<uint8_
 
 }  // namespace
 
-void write_grey_png(const std::string& path, const GreyImage& image,
-                    const std::vector<std::pair<std::string, std::string>>& text) {
-  if (file_suffix(path) != "png") throw file_error(ErrorCode::usage, path, "image output must end in .png");
+std::vector<uint8_t> encode_grey_png(const GreyImage& image,
+                                     const std::vector<std::pair<std::string, std::string>>& text) {
   const size_t channels = image.alpha ? 2 : 1;
   if (image.width <= 0 || image.height <= 0 || (image.bits != 8 && image.bits != 16) ||
       image.samples.size() != size_t(image.width) * size_t(image.height) * channels)
@@ -117,6 +116,13 @@ void write_grey_png(const std::string& path, const GreyImage& image,
   chunk(png, "IDAT", std::vector<uint8_t>(z, z + zlen));
   chunk(png, "IEND", {});
 
+  return png;
+}
+
+void write_grey_png(const std::string& path, const GreyImage& image,
+                    const std::vector<std::pair<std::string, std::string>>& text) {
+  if (file_suffix(path) != "png") throw file_error(ErrorCode::usage, path, "image output must end in .png");
+  const std::vector<uint8_t> png = encode_grey_png(image, text);
   AtomicOutputFile out(path);
   {
     std::ofstream f(out.temp_path(), std::ios::binary);

@@ -36,6 +36,11 @@ struct GreyImage {
 void write_grey_png(const std::string& path, const GreyImage& image,
                     const std::vector<std::pair<std::string, std::string>>& text = {});
 
+// The PNG file write_grey_png writes, in memory (a glTF's embedded image).
+// Throws aobox::Error (internal) when the image is empty or inconsistent.
+std::vector<uint8_t> encode_grey_png(const GreyImage& image,
+                                     const std::vector<std::pair<std::string, std::string>>& text = {});
+
 // Reads any PNG as grey (+ alpha when it has one) at its own bit depth (8 or
 // 16); `srgb` is true when it has an sRGB chunk. Throws aobox::Error (io:
 // unreadable; invalid_input: not a PNG).

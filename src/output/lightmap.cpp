@@ -130,17 +130,10 @@ bool is_lightmap_path(const std::string& path) {
   return s == "exr" || s == "png";
 }
 
-void write_lightmap(const std::string& path, const Lightmap& map, const LightmapWriteOptions& options) {
-  std::string suffix = file_suffix(path);
-  if (suffix == "exr") {
-    ExrWriteOptions exr;
-    exr.half = options.half;
-    exr.coverage = options.coverage;
-    exr.attributes = options.attributes;
-    write_lightmap_exr(path, map, exr);
-    return;
-  }
-  if (suffix != "png") throw file_error(ErrorCode::usage, path, "unknown lightmap format (aobox writes .exr and .png)");
+namespace {
+// The PNG's samples: values clamped to [0, 1], linear or sRGB-encoded, at
+// options.png_bits; alpha = coverage with options.coverage.
+GreyImage lightmap_grey_image(const Lightmap& map, const LightmapWriteOptions& options) {
   GreyImage img;
   img.width = map.width, img.height = map.height, img.bits = options.png_bits, img.alpha = options.coverage;
   img.srgb = options.srgb;
@@ -153,7 +146,26 @@ void write_lightmap(const std::string& path, const Lightmap& map, const Lightmap
     img.samples[i * ch] = uint16_t(std::lround(v * top));
     if (img.alpha) img.samples[i * ch + 1] = map.covered(i) ? uint16_t(top) : 0;
   }
-  write_grey_png(path, img, options.attributes);
+  return img;
+}
+}  // namespace
+
+void write_lightmap(const std::string& path, const Lightmap& map, const LightmapWriteOptions& options) {
+  std::string suffix = file_suffix(path);
+  if (suffix == "exr") {
+    ExrWriteOptions exr;
+    exr.half = options.half;
+    exr.coverage = options.coverage;
+    exr.attributes = options.attributes;
+    write_lightmap_exr(path, map, exr);
+    return;
+  }
+  if (suffix != "png") throw file_error(ErrorCode::usage, path, "unknown lightmap format (aobox writes .exr and .png)");
+  write_grey_png(path, lightmap_grey_image(map, options), options.attributes);
+}
+
+std::vector<uint8_t> encode_lightmap_png(const Lightmap& map, const LightmapWriteOptions& options) {
+  return encode_grey_png(lightmap_grey_image(map, options), options.attributes);
 }
 
 void value_from_channels(const std::vector<float>& r, const std::vector<float>& g, const std::vector<float>& b,

@@ -63,6 +63,9 @@ struct LightmapWriteOptions {
 // Throws aobox::Error (usage for another suffix, io on write failure).
 void write_lightmap(const std::string& path, const Lightmap& map, const LightmapWriteOptions& options);
 
+// The PNG write_lightmap writes, in memory (a glTF output's occlusion texture).
+std::vector<uint8_t> encode_lightmap_png(const Lightmap& map, const LightmapWriteOptions& options);
+
 // True for the suffixes write_lightmap writes (.exr, .png).
 bool is_lightmap_path(const std::string& path);
 

@@ -1,7 +1,7 @@
+#include <fmt/core.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
-#include <fmt/core.h>
 #include <algorithm>
 #include <map>
 #include <memory>
@@ -9,6 +9,7 @@
 #include "bake/bake_job.h"
 #include "cache/cache_option_table.h"
 #include "commands.h"
+#include "mesh/gltf_io.h"
 #include "output/atomic_file.h"
 
 namespace aobox::cli {
@@ -47,11 +48,13 @@ void print_cache_stats(const CacheStats& s) {
              "{:.1f}; box tests {}\n",
              per_point(s.rays_buffer), per_point(s.rays_near), per_point(s.rays_segment), per_point(s.rays_fallback),
              s.box_tests);
+  fmt::print(
+      stderr,
+      "aobox cache: points with empty near field {:.1f}%, interpolated from records {:.1f}%, fallback points {}, "
+      "without normal {}\n",
+      percent(s.points_near_empty), percent(s.points_near_shared), s.points_fallback, s.points_without_normal);
   fmt::print(stderr,
-             "aobox cache: points with empty near field {:.1f}%, interpolated from records {:.1f}%, fallback points {}, "
-             "without normal {}\n",
-             percent(s.points_near_empty), percent(s.points_near_shared), s.points_fallback, s.points_without_normal);
-  fmt::print(stderr, "aobox cache: records {:.1f}% (first level {:.1f}%, later levels {:.1f}%), computed alone {:.1f}%\n",
+             "aobox cache: records {:.1f}% (first level {:.1f}%, later levels {:.1f}%), computed alone {:.1f}%\n",
              percent(s.points_records), percent(s.points_records - s.points_records_later),
              percent(s.points_records_later), percent(s.points_computed_alone));
   std::string phases;
@@ -63,6 +66,7 @@ void print_cache_stats(const CacheStats& s) {
 
 void TexelCliArgs::resolve(LightmapOptions& options) const {
   options.normals = normals == "face" ? TexelNormals::face : TexelNormals::smooth;
+  options.uv_set = uv_set == "auto" ? kUvSetPreferSecond : std::stoi(uv_set);
 }
 
 void add_texel_options(CLI::App& cmd, LightmapOptions& options, TexelCliArgs& args) {
@@ -75,7 +79,10 @@ void add_texel_options(CLI::App& cmd, LightmapOptions& options, TexelCliArgs& ar
   cmd.add_option("--normals", args.normals, "Lightmap: smooth (interpolated) or face normals")
       ->check(CLI::IsMember({"smooth", "face"}))
       ->capture_default_str();
-  cmd.add_option("--uv-set", options.uv_set, "Lightmap: UV set to use (the formats read carry one: 0)")
+  cmd.add_option("--uv-set", args.uv_set,
+                 "Lightmap: UV set to bake with: 0, 1 (glTF TEXCOORD_1) or auto (TEXCOORD_1 when the glTF file has "
+                 "it, else 0; the other formats carry one set)")
+      ->check(CLI::IsMember({"auto", "0", "1"}))
       ->capture_default_str();
   cmd.add_flag("--unwrap", options.unwrap,
                "Lightmap: make a new UV layout (`bake` writes it beside the lightmap as OUT_unwrapped.obj)");
@@ -89,12 +96,20 @@ static void add_cache_option_flags(CLI::App& cmd, std::vector<std::pair<const Ca
     std::string help = fmt::format("Cache: {} ({:g}..{:g}; overrides the preset)", spec.help, spec.min, spec.max);
     const CacheOptionSpec* entry = &spec;
     if (spec.integer)
-      cmd.add_option_function<int>(spec.flag, [&overrides, entry](const int& v) { overrides.push_back({entry, v}); },
-                                   help)
+      cmd.add_option_function<int>(
+             spec.flag,
+             [&overrides, entry](const int& v) {
+               overrides.push_back({entry, v});
+             },
+             help)
           ->check(CLI::Range(int(spec.min), int(spec.max)));
     else
       cmd.add_option_function<double>(
-             spec.flag, [&overrides, entry](const double& v) { overrides.push_back({entry, v}); }, help)
+             spec.flag,
+             [&overrides, entry](const double& v) {
+               overrides.push_back({entry, v});
+             },
+             help)
           ->check(CLI::Range(spec.min, spec.max));
   }
 }
@@ -116,9 +131,13 @@ void add_bake_command(CLI::App& app, const CommonFlags& common, Runners& runners
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
-      "bake", "Bake per-vertex accessibility into a PLY or OBJ mesh, or with --texels a lightmap (EXR or PNG)");
-  cmd->add_option("mesh", args->job.input, "Input mesh (.obj, .ply, .off, .stl)")->required();
-  cmd->add_option("-o,--output", args->job.output, "Output mesh (.ply or .obj), or lightmap (.exr or .png) with --texels")
+      "bake",
+      "Bake per-vertex accessibility into a PLY, OBJ or glTF mesh, or with --texels a lightmap (EXR, PNG, or a "
+      "glTF's occlusion texture)");
+  cmd->add_option("mesh", args->job.input, "Input mesh (.obj, .ply, .off, .stl, .gltf, .glb)")->required();
+  cmd->add_option("-o,--output", args->job.output,
+                  "Output mesh (.ply, .obj; .gltf / .glb for a glTF input), or lightmap (.exr, .png, or .gltf / .glb) "
+                  "with --texels")
       ->required();
   cmd->add_option("--method", args->method, "Baker: mc (Monte Carlo reference) or cache (ambient boxes)")
       ->check(CLI::IsMember({"mc", "cache"}))
@@ -176,11 +195,17 @@ void add_bake_command(CLI::App& app, const CommonFlags& common, Runners& runners
     BakeSummary s = run_bake(job);
     if (!job.report_path.empty()) write_text_file(job.report_path, bake_report_json(job, s));
     std::string warnings = warning_summary(s.check);
-    if (!common.quiet && !warnings.empty())
-      fmt::print(stderr, "aobox warning: {}: {}\n", job.input, warnings);
+    if (!common.quiet && !warnings.empty()) fmt::print(stderr, "aobox warning: {}: {}\n", job.input, warnings);
     std::string lightmap_warnings = job.lightmap.texels > 0 ? lightmap_warning_summary(s.lightmap) : "";
     if (!common.quiet && !lightmap_warnings.empty())
       fmt::print(stderr, "aobox warning: {}: {}\n", job.input, lightmap_warnings);
+    if (!common.quiet && job.lightmap.texels > 0 && is_gltf_path(job.input))
+      fmt::print(stderr, "aobox lightmap: {}: baked with TEXCOORD_{}{}\n", job.input, s.lightmap.uv_set,
+                 job.lightmap.uv_set == kUvSetPreferSecond && s.lightmap.uv_set == 1
+                     ? " (the file's second UV set, where lightmap UVs go; --uv-set 0 picks TEXCOORD_0)"
+                     : "");
+    for (const std::string& note : s.output_notes)
+      if (!common.quiet) fmt::print(stderr, "aobox: {}: {}\n", job.output, note);
     if (common.verbose && job.lightmap.texels > 0) {
       const TexelStats& t = s.lightmap.texels;
       fmt::print(stderr,
@@ -189,7 +214,8 @@ void add_bake_command(CLI::App& app, const CommonFlags& common, Runners& runners
                  job.lightmap.texels, job.lightmap.texels, t.covered_texels, t.centre_outside_texels,
                  s.lightmap.samples, t.charts, t.seam_edges, t.seam_links, t.inside_texels, s.lightmap.padded_texels);
       if (!s.lightmap.unwrapped_mesh.empty())
-        fmt::print(stderr, "aobox lightmap: --unwrap: {} charts, {:.1f}% of the square, {:.4g} world units per texel -> {}\n",
+        fmt::print(stderr,
+                   "aobox lightmap: --unwrap: {} charts, {:.1f}% of the square, {:.4g} world units per texel -> {}\n",
                    s.lightmap.unwrap.charts, 100.0 * s.lightmap.unwrap.fill, s.lightmap.unwrap.texel_world,
                    s.lightmap.unwrapped_mesh);
     }

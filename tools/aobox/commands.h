@@ -48,6 +48,7 @@ void print_subdivision_stats(const std::string& input, const SubdivisionStats& s
 // The options bind to `options`; resolve() sets what needs parsing.
 struct TexelCliArgs {
   std::string normals = "smooth";
+  std::string uv_set = "auto";
   void resolve(LightmapOptions& options) const;
 };
 void add_texel_options(CLI::App& cmd, LightmapOptions& options, TexelCliArgs& args);

@@ -126,9 +126,12 @@ void add_compare_command(CLI::App& app, const CommonFlags& common, Runners& runn
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
       "compare",
-      "Error of bake B against reference bake A (same mesh or layout: PLY, OBJ, EXR or PNG, aobox's or other bakers')");
-  cmd->add_option("reference", args->reference,
-                  "Reference bake A (.ply with 'ao' or vertex colours, .obj with v x y z r g b, .exr, .png)")
+      "Error of bake B against reference bake A (same mesh or layout: PLY, OBJ, glTF, EXR or PNG, aobox's or other "
+      "bakers')");
+  cmd->add_option(
+         "reference", args->reference,
+         "Reference bake A (.ply with 'ao' or vertex colours, .obj with v x y z r g b, .gltf / .glb with _AO, .exr, "
+         ".png)")
       ->required();
   cmd->add_option("test", args->test, "Bake B to measure against A")->required();
   cmd->add_option("--format", args->format, "text or json")
