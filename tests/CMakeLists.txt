@@ -55,4 +55,10 @@ if(AOBOX_BLENDER)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/blender_bake_check.sh $<TARGET_FILE:aobox>
                    ${CMAKE_SOURCE_DIR}/tools/blender-bake.sh ${CMAKE_SOURCE_DIR}/meshes)
   set_tests_properties(blender_bake_and_compare PROPERTIES LABELS blender TIMEOUT 600)
+  # Blender imports aobox's glTF output with its colour attribute and
+  # occlusion texture (tools/blender-gltf-check.sh; exit 2: numpy or the
+  # sample model missing, reported as skipped). tools/test.sh runs it.
+  add_test(NAME blender_gltf_import
+           COMMAND ${CMAKE_SOURCE_DIR}/tools/blender-gltf-check.sh $<TARGET_FILE:aobox>)
+  set_tests_properties(blender_gltf_import PROPERTIES LABELS blender TIMEOUT 300 SKIP_RETURN_CODE 2)
 endif()

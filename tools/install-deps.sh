@@ -10,6 +10,8 @@ packages=(
   libosd-dev                        # subdivision (OpenSubdiv Far)
   libopenexr-dev libimath-dev       # lightmap output
   libcli11-dev nlohmann-json3-dev libfmt-dev libstb-dev   # CLI, JSON, text, PNG
+  libtinygltf-dev                   # glTF 2.0 in and out (src/mesh/mesh_io_gltf.cpp)
+  gltfpack assimp-testmodels        # tests: a second glTF reader, and sample glTF models
   libgtest-dev libbenchmark-dev     # tests and benchmarks
 )
 
