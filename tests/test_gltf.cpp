@@ -422,6 +422,27 @@ TEST_F(Gltf, VertexBakeRoundTripEqualsFlattenedPly) {
   EXPECT_NE(c.out.find("max"), std::string::npos) << c.out;
 }
 
+TEST_F(Gltf, SameSeedSameFileAtAnyThreadCount) {
+  const std::string scene = dir + "/scene.glb";
+  write_model(two_node_scene(), scene);
+  for (const char* threads : {"1", "2"}) {
+    CliRun r = run("bake " + scene + " -o " + dir + "/t" + threads + ".glb --rays 32 --seed 5 -q --threads " + threads);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  EXPECT_EQ(slurp(dir + "/t1.glb"), slurp(dir + "/t2.glb"));
+  // --uv-set 1 on a glTF without TEXCOORD_1: refused, naming the set.
+  tg::Model model = two_node_scene();
+  for (tg::Mesh& mesh : model.meshes) mesh.primitives[0].attributes.erase("TEXCOORD_1");
+  const std::string first_only = dir + "/first_only.gltf";
+  write_model(model, first_only);
+  CliRun r = run("bake " + first_only + " --texels 8 -o " + dir + "/lm.png --uv-set 1");
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_NE(r.err.find("has no TEXCOORD_1"), std::string::npos) << r.err;
+  CliRun automatic = run("bake " + first_only + " --texels 8 -o " + dir + "/lm.png --rays 4");
+  EXPECT_EQ(automatic.exit_code, 0) << automatic.err;
+  EXPECT_NE(automatic.err.find("baked with TEXCOORD_0"), std::string::npos) << automatic.err;
+}
+
 TEST_F(Gltf, InstancedMeshGetsOneCopyPerNode) {
   tg::Model model = two_node_scene();
   model.nodes[1].mesh = 0;  // both nodes show the floor
@@ -544,7 +565,7 @@ TEST_F(Gltf, BadInputIsRefusedCleanly) {
          {"bufferView": 1, "componentType": 5121, "count": 6, "type": "SCALAR"})";
   const std::vector<Case> cases = {
       {"missing_bin.gltf", one_primitive_gltf("missing.bin", bytes.size(), good_accessors, views, primitive), 2,
-       "its buffer file"},
+       "the buffer file it names"},
       {"out_of_range.gltf", one_primitive_gltf(data_uri(bytes), bytes.size(), long_accessor, views, primitive), 3,
        "run past the end of buffer view 0"},
       {"lines.gltf",

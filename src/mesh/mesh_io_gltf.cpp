@@ -108,7 +108,8 @@ tg::Model load_model(const std::string& path, LoadRecord& record) {
   bool ok = file_suffix(path) == "glb" ? loader.LoadBinaryFromFile(&model, &err, &warn, path)
                                        : loader.LoadASCIIFromFile(&model, &err, &warn, path);
   if (!ok && !record.unreadable_file.empty() && record.unreadable_file != path)
-    throw file_error(ErrorCode::io, path, "its buffer file '" + record.unreadable_file + "' cannot be read");
+    throw file_error(ErrorCode::io, path,
+                     "the buffer file it names, '" + record.unreadable_file + "', is missing or unreadable");
   if (!ok && !record.unreadable_file.empty()) throw file_error(ErrorCode::io, path, "cannot be opened for reading");
   if (!ok) {
     std::string reason = first_line(err.empty() ? warn : err);
@@ -198,6 +199,11 @@ ElementSpan element_span(const tg::Model& model, int view_index, uint64_t byte_o
                       " + " + std::to_string(view.byteLength) + ") lies outside its buffer of " +
                       std::to_string(buffer.data.size()) + " bytes");
   const uint64_t stride = view.byteStride > 0 ? uint64_t(view.byteStride) : element_bytes;
+  // Every element takes at least a byte: a larger count cannot fit, and
+  // bounding it first keeps the products below from overflowing.
+  if (count > uint64_t(view.byteLength))
+    throw GltfProblem(what + ": " + std::to_string(count) + " elements cannot fit in buffer view " +
+                      std::to_string(view_index) + " (" + std::to_string(view.byteLength) + " bytes)");
   if (count > 0 && byte_offset + stride * (count - 1) + element_bytes > uint64_t(view.byteLength))
     throw GltfProblem(what + ": " + std::to_string(count) + " elements from byte " + std::to_string(byte_offset) +
                       " run past the end of buffer view " + std::to_string(view_index) + " (" +
