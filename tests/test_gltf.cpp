@@ -446,11 +446,14 @@ TEST_F(Gltf, SameSeedSameFileAtAnyThreadCount) {
 TEST_F(Gltf, InstancedMeshGetsOneCopyPerNode) {
   tg::Model model = two_node_scene();
   model.nodes[1].mesh = 0;  // both nodes show the floor
+  auto& floor = model.meshes[0].primitives[0].attributes;
+  floor["COLOR_0"] = floor.at("POSITION");  // a colour of its own (any VEC3 float will do)
   const std::string scene = dir + "/twice.gltf";
   write_model(model, scene);
   CliRun a = run("bake " + scene + " -o " + dir + "/out.gltf --rays 16");
   ASSERT_EQ(a.exit_code, 0) << a.err;
   EXPECT_NE(a.err.find("copied"), std::string::npos) << a.err;
+  EXPECT_NE(a.err.find("the COLOR_0 of 2 primitives replaced"), std::string::npos) << a.err;
   tg::Model out = load(dir + "/out.gltf");
   ASSERT_EQ(out.nodes[1].mesh, int(model.meshes.size()));  // a new mesh for the second node
   EXPECT_NE(out.meshes[0].primitives[0].attributes.at("_AO"), out.meshes.back().primitives[0].attributes.at("_AO"));

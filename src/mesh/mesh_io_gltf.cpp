@@ -694,7 +694,8 @@ LoadedScene load_scene(const std::string& path) {
   return scene;
 }
 
-void add_vertex_values(tg::Model& model, const PrimitiveInstance& instance, const float* accessibility,
+// Returns true when the primitive had a COLOR_0 of its own (now replaced).
+bool add_vertex_values(tg::Model& model, const PrimitiveInstance& instance, const float* accessibility,
                        size_t vertices) {
   std::vector<float> grey(vertices * 3), value(accessibility, accessibility + vertices);
   for (size_t v = 0; v < vertices; ++v) {
@@ -705,8 +706,10 @@ void add_vertex_values(tg::Model& model, const PrimitiveInstance& instance, cons
   const int colour = append_float_accessor(model, grey, TINYGLTF_TYPE_VEC3);
   const int ao = append_float_accessor(model, value, TINYGLTF_TYPE_SCALAR);
   tg::Primitive& primitive = model.meshes[size_t(instance.mesh)].primitives[size_t(instance.primitive)];
+  const bool replaced = primitive.attributes.count("COLOR_0") > 0;
   primitive.attributes["COLOR_0"] = colour;
   primitive.attributes["_AO"] = ao;
+  return replaced;
 }
 
 }  // namespace
@@ -752,12 +755,14 @@ GltfWriteNotes write_gltf_vertex_bake(const std::string& input, const std::strin
       throw Error(ErrorCode::internal, "write_gltf_vertex_bake: one value per vertex of the flattened scene expected");
     merge_buffers(model, scene.record);
     separate_instanced_meshes(model, scene.instances, notes);
-    size_t first = 0;
+    size_t first = 0, replaced = 0;
     for (const PrimitiveInstance& instance : scene.instances) {
       const size_t vertices = instance_vertex_count(model, instance);
-      add_vertex_values(model, instance, accessibility.data() + first, vertices);
+      replaced += add_vertex_values(model, instance, accessibility.data() + first, vertices);
       first += vertices;
     }
+    if (replaced > 0)
+      notes.push_back("the COLOR_0 of " + std::to_string(replaced) + " primitives replaced by the bake's");
   });
   write_model(model, output);
   return notes;
