@@ -118,16 +118,23 @@ int add_mesh(tg::Model& model, const Mesh& part, int index_type) {
   return int(model.meshes.size() - 1);
 }
 
-// Triangles with one vertex per corner use, so that per-vertex UVs hold.
+// Triangles with one vertex per corner use, so that per-vertex UVs hold;
+// face f's UVs fill chart (f mod 3, f div 3) of a 3 x 2 grid.
 Mesh box_triangles(const Vec3d& lo, const Vec3d& hi) {
   Mesh quads = test::box(lo, hi), tri;
+  const Vec2f corner_uv[4] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
   for (size_t f = 0; f < quads.face_count(); ++f) {
     uint32_t b = quads.face_offsets[f];
-    for (uint32_t k : {0u, 1u, 2u, 0u, 2u, 3u}) tri.positions.push_back(quads.positions[quads.face_vertices[b + k]]);
+    for (uint32_t k : {0u, 1u, 2u, 0u, 2u, 3u}) {
+      tri.positions.push_back(quads.positions[quads.face_vertices[b + k]]);
+      tri.texcoords.push_back({(float(f % 3) + 0.1f + 0.8f * corner_uv[k].u) / 3,
+                               (float(f / 3) + 0.1f + 0.8f * corner_uv[k].v) / 2});
+    }
     uint32_t v = uint32_t(tri.vertex_count());
     tri.add_face({v - 6, v - 5, v - 4});
     tri.add_face({v - 3, v - 2, v - 1});
   }
+  for (uint32_t c = 0; c < tri.corner_count(); ++c) tri.corner_texcoord.push_back(int32_t(tri.face_vertices[c]));
   return tri;
 }
 
@@ -397,7 +404,7 @@ TEST_F(Gltf, VertexBakeRoundTripEqualsFlattenedPly) {
     EXPECT_EQ(count, in.accessors[size_t(in.meshes[m].primitives[0].attributes.at("POSITION"))].count);
     ASSERT_EQ(out.accessors[size_t(p.attributes.at("_AO"))].count, count);
     ASSERT_EQ(out.accessors[size_t(p.attributes.at("COLOR_0"))].count, count);
-    if (m == 0) EXPECT_EQ(p.attributes.count("TEXCOORD_1"), 1u);  // the floor's attributes kept
+    EXPECT_EQ(p.attributes.count("TEXCOORD_1"), 1u);  // attributes kept
     std::vector<float> values = float_accessor(out, p.attributes.at("_AO"));
     std::vector<float> colour = float_accessor(out, p.attributes.at("COLOR_0"));
     for (size_t v = 0; v < count; ++v) EXPECT_EQ(colour[v * 3 + 1], std::clamp(values[v], 0.0f, 1.0f));
@@ -480,7 +487,7 @@ TEST_F(Gltf, LightmapBecomesOcclusionTextureOnSecondUvSet) {
   material.occlusionTexture.index = 0;
   material.pbrMetallicRoughness.metallicRoughnessTexture.index = 0;
   model.materials.push_back(material);
-  model.meshes[1].primitives[0].material = 0;  // the floor has none
+  model.meshes[1].primitives[0].material = 0;  // the box; the floor has no material
   const std::string scene = dir + "/scene.glb";
   write_model(model, scene);
 

@@ -770,14 +770,19 @@ GltfWriteNotes write_gltf_vertex_bake(const std::string& input, const std::strin
 
 namespace {
 
-// Points every baked primitive's material at `texture` as its occlusion
-// texture; primitives without one share a new default material.
-void set_occlusion_texture(tg::Model& model, const std::vector<PrimitiveInstance>& instances, int texture, int uv_set,
-                           GltfWriteNotes& notes) {
+// The materials of the primitives baked into the lightmap (those with the
+// UV set); primitives without a material share a new default one.
+std::set<int> lightmap_materials(tg::Model& model, const std::vector<PrimitiveInstance>& instances, int uv_set,
+                                 GltfWriteNotes& notes) {
   std::set<int> materials;
   int default_material = -1;
+  size_t without_uvs = 0;
   for (const PrimitiveInstance& instance : instances) {
     tg::Primitive& primitive = model.meshes[size_t(instance.mesh)].primitives[size_t(instance.primitive)];
+    if (attribute_accessor(primitive, "TEXCOORD_" + std::to_string(uv_set)) < 0) {
+      ++without_uvs;  // not in the lightmap: a texCoord naming a set it lacks would be invalid glTF
+      continue;
+    }
     if (primitive.material < 0 || size_t(primitive.material) >= model.materials.size()) {
       if (default_material < 0) {
         tg::Material material;
@@ -790,15 +795,29 @@ void set_occlusion_texture(tg::Model& model, const std::vector<PrimitiveInstance
     }
     materials.insert(primitive.material);
   }
-  for (int m : materials) {
+  if (without_uvs > 0)
+    notes.push_back(std::to_string(without_uvs) + " primitives without TEXCOORD_" + std::to_string(uv_set) +
+                    " are not in the lightmap and keep their material as it was");
+  return materials;
+}
+
+// Points the baked primitives' materials at `texture` as their occlusion
+// texture, read through UV set `uv_set`; the strength is kept, an earlier
+// occlusion texture's extensions (a texture transform) are not.
+void set_occlusion_texture(tg::Model& model, const std::vector<PrimitiveInstance>& instances, int texture, int uv_set,
+                           GltfWriteNotes& notes) {
+  for (int m : lightmap_materials(model, instances, uv_set, notes)) {
     tg::OcclusionTextureInfo& occlusion = model.materials[size_t(m)].occlusionTexture;
     if (occlusion.index >= 0)
       notes.push_back("material " + std::to_string(m) + " ('" + model.materials[size_t(m)].name +
                       "'): its occlusion texture (texture " + std::to_string(occlusion.index) +
                       ", maybe packed with roughness and metallic) is kept in the file unchanged; the material's "
                       "occlusionTexture now names the new aobox lightmap");
-    occlusion.index = texture;
-    occlusion.texCoord = uv_set;
+    tg::OcclusionTextureInfo baked;
+    baked.index = texture;
+    baked.texCoord = uv_set;
+    baked.strength = occlusion.strength;
+    occlusion = baked;
   }
 }
 
