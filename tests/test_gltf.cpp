@@ -127,8 +127,8 @@ Mesh box_triangles(const Vec3d& lo, const Vec3d& hi) {
     uint32_t b = quads.face_offsets[f];
     for (uint32_t k : {0u, 1u, 2u, 0u, 2u, 3u}) {
       tri.positions.push_back(quads.positions[quads.face_vertices[b + k]]);
-      tri.texcoords.push_back({(float(f % 3) + 0.1f + 0.8f * corner_uv[k].u) / 3,
-                               (float(f / 3) + 0.1f + 0.8f * corner_uv[k].v) / 2});
+      tri.texcoords.push_back(
+          {(float(f % 3) + 0.1f + 0.8f * corner_uv[k].u) / 3, (float(f / 3) + 0.1f + 0.8f * corner_uv[k].v) / 2});
     }
     uint32_t v = uint32_t(tri.vertex_count());
     tri.add_face({v - 6, v - 5, v - 4});
@@ -381,6 +381,32 @@ TEST_F(Gltf, MirroringTransformKeepsFacesOutward) {
   // The mirror image in z of a face looking up +z looks down -z. Its corners
   // stay in z = 0, so only the reversed winding says so.
   EXPECT_LT(n.z, 0);
+}
+
+TEST_F(Gltf, NormalsTransformByTheInverseTranspose) {
+  // A triangle in the plane x + y = 1 with its normal (1, 1, 0) / sqrt 2,
+  // stretched by 2 along x: the plane becomes x / 2 + y = 1, normal
+  // (1/2, 1, 0) / |.|; the matrix itself would give (2, 1, 0) / |.|.
+  const float h = float(std::sqrt(0.5));
+  const std::string bytes = raw_bytes(std::vector<float>{1, 0, 0, 0, 1, 0, 1, 0, 1}) +
+                            raw_bytes(std::vector<float>{h, h, 0, h, h, 0, h, h, 0});
+  const std::string accessors =
+      R"({"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0,0,0], "max": [1,1,1]},
+         {"bufferView": 1, "componentType": 5126, "count": 3, "type": "VEC3"})";
+  const std::string views = R"({"buffer": 0, "byteLength": 36}, {"buffer": 0, "byteOffset": 36, "byteLength": 36})";
+  const std::string path = dir + "/stretched.gltf";
+  test::write_text(path, one_primitive_gltf(data_uri(bytes), bytes.size(), accessors, views,
+                                            R"({"attributes": {"POSITION": 0, "NORMAL": 1}})",
+                                            R"({"mesh": 0, "scale": [2, 1, 1]})"));
+  Mesh mesh = read_mesh(path);
+  ASSERT_TRUE(mesh.has_file_normals());
+  const double norm = std::sqrt(1.25);
+  for (const Vec3f& n : mesh.file_normals) {
+    EXPECT_NEAR(n.x, 0.5 / norm, 1e-6);
+    EXPECT_NEAR(n.y, 1.0 / norm, 1e-6);
+    EXPECT_NEAR(n.z, 0.0, 1e-6);
+  }
+  EXPECT_EQ(mesh.positions[0], Vec3d(2, 0, 0));
 }
 
 // --- Round trips through the binary -------------------------------------------------------
