@@ -11,6 +11,8 @@
 #include <sys/stat.h>
 #include <sys/wait.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <fstream>
 #include <random>
@@ -22,6 +24,7 @@
 
 #include "bake/bake_job.h"
 #include "core/error.h"
+#include "mesh/mesh_check.h"
 #include "mesh/mesh_io.h"
 #include "output/lightmap.h"
 #include "output/lightmap_exr.h"
@@ -486,6 +489,79 @@ TEST(Lightmap, UnwrapMakesNonOverlappingChartsInTheSquare) {
   EXPECT_EQ(tp.stats.overlapping_texels, 0u);
   EXPECT_EQ(tp.stats.charts, 6u);
   EXPECT_GT(double(tp.stats.covered_texels), 0.3 * 128 * 128);  // a reasonable fill
+}
+
+// Many separate parts, as a building exported from IFC is: a grid of small
+// boxes of different sizes, each with a flap folded back under its top at
+// 30 degrees, wound as the top is (so both face up, as the house's slab edges
+// do). Joining the flap to the top folds the chart onto itself.
+Mesh boxes_with_folded_flaps(int per_side) {
+  Mesh m;
+  for (int i = 0; i < per_side; ++i)
+    for (int j = 0; j < per_side; ++j) {
+      const double size = 0.5 + 0.1 * ((i * 7 + j * 3) % 5);  // five sizes, so the shelves differ
+      const Vec3d lo{2.0 * i, 2.0 * j, 0}, hi{lo.x + size, lo.y + size, size};
+      test::append(m, test::box(lo, hi));
+      const double reach = 0.5 * size;  // the flap runs back under the top, down 30 degrees
+      const Vec3d a{hi.x, lo.y, hi.z}, b{hi.x, hi.y, hi.z};
+      const Vec3d c{hi.x - reach, hi.y, hi.z - reach * std::tan(M_PI / 6)}, d{c.x, lo.y, c.z};
+      test::add_quad(m, a, b, c, d);
+      if (face_area_normal(m, m.face_count() - 1).z < 0) std::reverse(m.face_vertices.end() - 4, m.face_vertices.end());
+    }
+  return m;
+}
+
+// The texels whose centre lies strictly inside triangles of two different
+// faces (a chart folded onto itself, or two charts overlapping).
+size_t texels_under_two_faces(const Mesh& u, int resolution) {
+  std::vector<uint32_t> owner(size_t(resolution) * resolution, UINT32_MAX);
+  size_t shared = 0;
+  Triangulation tri = triangulate(u);
+  for (size_t t = 0; t < tri.triangles.size(); ++t) {
+    std::array<Vec2f, 3> p;
+    for (int i = 0; i < 3; ++i) p[i] = u.texcoords[size_t(u.corner_texcoord[tri.source_corners[t][i]])];
+    auto edge = [&](const Vec2f& a, const Vec2f& b, double x, double y) {
+      return (double(b.u) - a.u) * (y - a.v) - (x - a.u) * (double(b.v) - a.v);
+    };
+    const double area = edge(p[0], p[1], p[2].u, p[2].v);
+    if (area <= 0) continue;  // the unwrap never mirrors; zero area covers nothing
+    const uint32_t face = tri.source_face[t];
+    auto texel_range = [resolution](float a, float b, float c) {
+      const double lo = std::min({a, b, c}) * resolution, hi = std::max({a, b, c}) * resolution;
+      return std::pair<int, int>{std::max(0, int(lo)), std::min(resolution - 1, int(hi))};
+    };
+    const auto [x0, x1] = texel_range(p[0].u, p[1].u, p[2].u);
+    const auto [y0, y1] = texel_range(p[0].v, p[1].v, p[2].v);
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x) {
+        const double cx = (x + 0.5) / resolution, cy = (y + 0.5) / resolution;
+        if (edge(p[0], p[1], cx, cy) <= 0 || edge(p[1], p[2], cx, cy) <= 0 || edge(p[2], p[0], cx, cy) <= 0) continue;
+        uint32_t& o = owner[size_t(y) * resolution + x];
+        if (o != UINT32_MAX && o != face) ++shared;
+        o = face;
+      }
+  }
+  return shared;
+}
+
+TEST(Lightmap, UnwrapOfManyFoldedPartsHasNoTexelInTwoCharts) {
+  Mesh m = boxes_with_folded_flaps(15);  // 225 parts, 1575 faces
+  for (int resolution : {256, 600, 1024}) {
+    UnwrapOptions uo;
+    uo.resolution = resolution;
+    UnwrapStats stats;
+    Mesh u = unwrap_mesh(m, uo, &stats);
+    EXPECT_EQ(stats.charts, 225u * 7u) << resolution;  // a flap is a chart of its own, not joined to its top
+    EXPECT_EQ(texels_under_two_faces(u, resolution), 0u) << resolution;
+    // The bake's own measure (the warning) agrees.
+    Triangulation tri = triangulate(u);
+    std::unique_ptr<TracedScene> scene = TracedScene::build(u, tri);
+    TexelOptions to;
+    to.width = to.height = resolution;
+    TexelPoints tp = texel_points(u, tri, vertex_normals(u), scene->frame(), to);
+    EXPECT_EQ(tp.stats.overlapping_texels, 0u) << resolution;
+    EXPECT_GT(double(tp.stats.covered_texels), 0.2 * resolution * resolution) << resolution;
+  }
 }
 
 // --- The real binary -----------------------------------------------------------

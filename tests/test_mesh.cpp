@@ -78,12 +78,65 @@ TEST_F(MeshIo, KeepsPolygonsAndTriangulatesForTracing) {
   EXPECT_EQ(t.source_face[2], 1u);
 }
 
+// Concave polygons as IFC exports write them: an L and a square wall with a
+// square window hole joined to its outline by a bridge. Their triangles cover
+// the polygon once: areas sum to the polygon's, and no point of the hole or
+// of the L's notch is inside one (a fan would cover both). A convex polygon
+// keeps its fan.
+TEST(Triangulation, ConcavePolygonsGetTrianglesThatDoNotOverlap) {
+  auto triangle_area = [](const Mesh& m, const std::array<uint32_t, 3>& t) {
+    return 0.5 * length(cross(m.positions[t[1]] - m.positions[t[0]], m.positions[t[2]] - m.positions[t[0]]));
+  };
+  auto covers = [](const Mesh& m, const std::array<uint32_t, 3>& t, Vec3d q) {
+    auto side = [&](int a, int b) {
+      const Vec3d& p = m.positions[t[a]];
+      const Vec3d& r = m.positions[t[b]];
+      return (r.x - p.x) * (q.y - p.y) - (q.x - p.x) * (r.y - p.y);
+    };
+    return side(0, 1) > 0 && side(1, 2) > 0 && side(2, 0) > 0;
+  };
+  struct Case {
+    std::vector<Vec3d> corners;
+    double area;
+    Vec3d outside;  // a point of the hole or notch
+  };
+  const std::vector<Case> cases = {
+      {{{0, 0, 0}, {2, 0, 0}, {2, 1, 0}, {1, 1, 0}, {1, 2, 0}, {0, 2, 0}}, 3.0, {1.5, 1.5, 0}},
+      {{{0, 0, 0}, {3, 0, 0}, {3, 3, 0}, {0, 3, 0}, {0, 0, 0}, {1, 1, 0}, {1, 2, 0}, {2, 2, 0}, {2, 1, 0}, {1, 1, 0}},
+       8.0,
+       {1.5, 1.5, 0}},
+  };
+  for (const Case& c : cases) {
+    Mesh m;
+    m.positions = c.corners;
+    std::vector<uint32_t> face(c.corners.size());
+    for (uint32_t k = 0; k < face.size(); ++k) face[k] = k;
+    m.add_face(face);
+    Triangulation t = triangulate(m);
+    double area = 0;
+    for (const auto& tri : t.triangles) {
+      area += triangle_area(m, tri);
+      EXPECT_FALSE(covers(m, tri, c.outside)) << c.corners.size();
+      EXPECT_GT(cross(m.positions[tri[1]] - m.positions[tri[0]], m.positions[tri[2]] - m.positions[tri[0]]).z, 0)
+          << "wound as the polygon";
+    }
+    EXPECT_NEAR(area, c.area, 1e-12) << c.corners.size();
+  }
+  Mesh hexagon;
+  for (int k = 0; k < 6; ++k) hexagon.positions.push_back({std::cos(k * M_PI / 3), std::sin(k * M_PI / 3), 0});
+  hexagon.add_face({0, 1, 2, 3, 4, 5});
+  Triangulation fan = triangulate(hexagon);
+  ASSERT_EQ(fan.triangles.size(), 4u);
+  for (uint32_t k = 0; k < 4; ++k) EXPECT_EQ(fan.source_corners[k], (std::array<uint32_t, 3>{0, k + 1, k + 2}));
+}
+
 // Every triangle's source corners are corners of its source face, in the
 // face's order, and name the triangle's vertices: what texel points read UVs
 // through. A quad, a pentagon and a face of two corners (no triangle).
 TEST(Triangulation, SourceCornersMapEachTriangleBackToItsFace) {
   Mesh m;
-  for (int i = 0; i < 9; ++i) m.positions.push_back({double(i), double(i * i % 5), 0.0});
+  // On a circle: every face below is convex, so it gets a fan.
+  for (int i = 0; i < 9; ++i) m.positions.push_back({std::cos(i * 0.6), std::sin(i * 0.6), 0.0});
   m.add_face({0, 1, 2, 3});     // quad: corners 0..3
   m.add_face({1, 7});           // two corners (4, 5): dropped, no triangle
   m.add_face({4, 5, 6, 7, 8});  // pentagon: corners 6..10

@@ -60,9 +60,11 @@ struct Triangulation {
   std::vector<std::array<uint32_t, 3>> source_corners;  // indices into Mesh::face_vertices
 };
 
-// Fan triangulation of every polygon (exact for convex polygons, which is what
-// mesh exporters write; a concave polygon gets overlapping fan triangles). A
-// face of fewer than 3 corners gets no triangle.
+// Triangles of every polygon: a fan for a convex polygon (what most mesh
+// exporters write); a concave one (an L-shaped wall, a wall with its window
+// hole joined by a bridge, as IFC exports have) is ear-clipped in the plane
+// across its normal, so that its triangles do not overlap (a fan's would
+// cover the hole). A face of fewer than 3 corners gets no triangle.
 Triangulation triangulate(const Mesh& mesh);
 
 }  // namespace aobox

@@ -61,6 +61,52 @@ bool pack(std::vector<Rect>& rects, double scale, double m) {
   return true;
 }
 
+// Per face: its chart, numbered in first-face order; `charts` their count.
+// Two faces of one axis class join across an edge (ends welded by position)
+// only when no other face has that edge and the two run along it in opposite
+// directions. Then the two lie on opposite sides of it in the projection, as
+// every face projects with the same orientation. Joining across an edge of
+// three or more faces, or of two wound inconsistently, folds the chart onto
+// itself (the slab edges of an IFC house: 1.3% of the covered texels in two
+// charts at 2048^2).
+std::vector<uint32_t> find_charts(const Mesh& mesh, const std::vector<int>& axis, uint32_t& charts) {
+  const size_t F = mesh.face_count();
+  std::map<std::array<double, 3>, uint32_t> ids;
+  std::vector<uint32_t> weld(mesh.vertex_count());
+  for (size_t v = 0; v < mesh.vertex_count(); ++v) {
+    const Vec3d& p = mesh.positions[v];
+    weld[v] = ids.emplace(std::array<double, 3>{p.x, p.y, p.z}, uint32_t(ids.size())).first->second;
+  }
+  struct EdgeSide {
+    uint32_t face;
+    bool forward;  // runs from the lower welded id to the higher
+  };
+  std::map<std::pair<uint32_t, uint32_t>, std::vector<EdgeSide>> edges;
+  for (size_t f = 0; f < F; ++f) {
+    uint32_t b = mesh.face_offsets[f], k = mesh.face_size(f);
+    for (uint32_t c = 0; c < k; ++c) {
+      uint32_t a = weld[mesh.face_vertices[b + c]], d = weld[mesh.face_vertices[b + (c + 1) % k]];
+      if (a != d) edges[{std::min(a, d), std::max(a, d)}].push_back({uint32_t(f), a < d});
+    }
+  }
+  std::vector<uint32_t> parent(F);
+  std::iota(parent.begin(), parent.end(), 0u);
+  for (const auto& [key, sides] : edges) {
+    if (sides.size() != 2 || sides[0].forward == sides[1].forward) continue;
+    if (axis[sides[0].face] != axis[sides[1].face]) continue;
+    uint32_t x = find(parent, sides[0].face), y = find(parent, sides[1].face);
+    if (x != y) parent[std::max(x, y)] = std::min(x, y);
+  }
+  std::vector<uint32_t> chart(F), chart_id(F, UINT32_MAX);
+  charts = 0;
+  for (size_t f = 0; f < F; ++f) {
+    uint32_t r = find(parent, uint32_t(f));
+    if (chart_id[r] == UINT32_MAX) chart_id[r] = charts++;
+    chart[f] = chart_id[r];
+  }
+  return chart;
+}
+
 }  // namespace
 
 Mesh unwrap_mesh(const Mesh& mesh, const UnwrapOptions& options, UnwrapStats* stats) {
@@ -72,36 +118,8 @@ Mesh unwrap_mesh(const Mesh& mesh, const UnwrapOptions& options, UnwrapStats* st
     int k = a.x >= a.y && a.x >= a.z ? 0 : (a.y >= a.z ? 1 : 2);
     axis[f] = 2 * k + (n[k] < 0 ? 1 : 0);
   }
-  // Weld by position, then join faces of one axis class across shared edges.
-  std::map<std::array<double, 3>, uint32_t> ids;
-  std::vector<uint32_t> weld(mesh.vertex_count());
-  for (size_t v = 0; v < mesh.vertex_count(); ++v) {
-    const Vec3d& p = mesh.positions[v];
-    weld[v] = ids.emplace(std::array<double, 3>{p.x, p.y, p.z}, uint32_t(ids.size())).first->second;
-  }
-  std::vector<uint32_t> parent(F);
-  std::iota(parent.begin(), parent.end(), 0u);
-  std::map<std::pair<uint32_t, uint32_t>, std::vector<uint32_t>> edges;
-  for (size_t f = 0; f < F; ++f) {
-    uint32_t b = mesh.face_offsets[f], k = mesh.face_size(f);
-    for (uint32_t c = 0; c < k; ++c) {
-      uint32_t a = weld[mesh.face_vertices[b + c]], d = weld[mesh.face_vertices[b + (c + 1) % k]];
-      if (a != d) edges[{std::min(a, d), std::max(a, d)}].push_back(uint32_t(f));
-    }
-  }
-  for (const auto& [key, faces] : edges)
-    for (size_t i = 1; i < faces.size(); ++i)
-      if (axis[faces[i]] == axis[faces[0]]) {
-        uint32_t x = find(parent, faces[i]), y = find(parent, faces[0]);
-        if (x != y) parent[std::max(x, y)] = std::min(x, y);
-      }
-  std::vector<uint32_t> chart(F), chart_id(F, UINT32_MAX);
   uint32_t charts = 0;
-  for (size_t f = 0; f < F; ++f) {
-    uint32_t r = find(parent, uint32_t(f));
-    if (chart_id[r] == UINT32_MAX) chart_id[r] = charts++;
-    chart[f] = chart_id[r];
-  }
+  const std::vector<uint32_t> chart = find_charts(mesh, axis, charts);
   // Chart bounds in their projection planes.
   std::vector<std::array<double, 4>> box(charts, {INFINITY, INFINITY, -INFINITY, -INFINITY});
   for (size_t f = 0; f < F; ++f)

@@ -23,9 +23,10 @@ struct UnwrapStats {
 
 // The mesh with new texture coordinates (one per chart and vertex); positions,
 // normals and faces unchanged. Faces are grouped by the axis (+-x, +-y, +-z)
-// nearest their normal; faces of one group that share an edge (vertices welded
-// by position) form a chart, projected onto that axis' plane without
-// mirroring; charts' rectangles are shelf-packed, largest first, at the
+// nearest their normal; faces of one group joined across edges (vertices
+// welded by position) that only those two faces have and that they run along
+// in opposite directions form a chart, projected onto that axis' plane without
+// mirroring or folding; charts' rectangles are shelf-packed, largest first, at the
 // largest common scale that fits (bisection).
 Mesh unwrap_mesh(const Mesh& mesh, const UnwrapOptions& options = {}, UnwrapStats* stats = nullptr);
 
