@@ -11,9 +11,9 @@
 #include <fstream>
 #include <sstream>
 
+#include "cli_support.h"
 #include "mesh/mesh_io.h"
 #include "output/mesh_writer.h"
-#include "cli_support.h"
 #include "scenes.h"
 
 namespace {
@@ -69,8 +69,8 @@ ReadBack read_back_ply(const std::string& path) {
 TEST_F(Cli, BakesPlyReadBackWithAoAndColours) {
   for (bool ascii : {false, true}) {
     std::string out = dir + (ascii ? "/bunny_ascii.ply" : "/bunny.ply");
-    CliRun r = run(std::string("bake ") + AOBOX_MESHES + "/bunny.obj -o " + out + " --rays 64 -q" +
-                (ascii ? " --ascii" : ""));
+    CliRun r =
+        run(std::string("bake ") + AOBOX_MESHES + "/bunny.obj -o " + out + " --rays 64 -q" + (ascii ? " --ascii" : ""));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     ReadBack b = read_back_ply(out);
     ASSERT_EQ(b.mesh.n_vertices(), 1839u);
@@ -174,19 +174,27 @@ TEST_F(Cli, BakesObjWithVertexColoursKeepingUvsAndFaces) {
 
 TEST_F(Cli, SameOutputAtOneAndTwoThreads) {
   std::string a = dir + "/t1.ply", b = dir + "/t2.ply";
-  ASSERT_EQ(run(std::string("bake ") + AOBOX_MESHES + "/bunny.obj -o " + a + " --rays 48 --seed 5 --threads 1 -q").exit_code, 0);
-  ASSERT_EQ(run(std::string("bake ") + AOBOX_MESHES + "/bunny.obj -o " + b + " --rays 48 --seed 5 --threads 2 -q").exit_code, 0);
+  ASSERT_EQ(
+      run(std::string("bake ") + AOBOX_MESHES + "/bunny.obj -o " + a + " --rays 48 --seed 5 --threads 1 -q").exit_code,
+      0);
+  ASSERT_EQ(
+      run(std::string("bake ") + AOBOX_MESHES + "/bunny.obj -o " + b + " --rays 48 --seed 5 --threads 2 -q").exit_code,
+      0);
   EXPECT_EQ(slurp(a), slurp(b));
 }
 
 TEST_F(Cli, ReportHasPhasesAndRays) {
   std::string out = dir + "/r.ply", report = dir + "/r.json";
-  ASSERT_EQ(run(std::string("bake ") + AOBOX_MESHES + "/bunny.obj -o " + out + " --rays 16 -q --report " + report).exit_code, 0);
+  ASSERT_EQ(
+      run(std::string("bake ") + AOBOX_MESHES + "/bunny.obj -o " + out + " --rays 16 -q --report " + report).exit_code,
+      0);
   std::string j = slurp(report);
-  for (const char* key : {"\"aobox_version\"", "\"rays_traced\": 29424", "\"load\"", "\"build\"", "\"bake\"", "\"write\"", "\"vertices\": 1839"})
+  for (const char* key : {"\"aobox_version\"", "\"rays_traced\": 29424", "\"load\"", "\"build\"", "\"bake\"",
+                          "\"write\"", "\"vertices\": 1839"})
     EXPECT_NE(j.find(key), std::string::npos) << key << "\n" << j;
   // The cache's settings, as the sweep's JSON gives them (one function).
-  for (const char* key : {"\"buffer_resolution\": 10", "\"near_factor\": 12.0", "\"refine_facing\"", "\"near_share_reach\""})
+  for (const char* key :
+       {"\"buffer_resolution\": 10", "\"near_factor\": 12.0", "\"refine_facing\"", "\"near_share_reach\""})
     EXPECT_NE(j.find(key), std::string::npos) << key << "\n" << j;
 }
 
@@ -203,21 +211,27 @@ TEST_F(Cli, MallocTunablesAreSetOnceAndCanBeTurnedOff) {
     EXPECT_EQ(r.exit_code, 0) << env << ": " << r.err;
     std::string j = slurp(report), key = "\"glibc_tunables\": ";
     size_t at = j.find(key);
-    return at == std::string::npos ? std::string("missing") : j.substr(at + key.size(), j.find_first_of(",\n}", at) - at - key.size());
+    return at == std::string::npos ? std::string("missing")
+                                   : j.substr(at + key.size(), j.find_first_of(",\n}", at) - at - key.size());
   };
-  const std::string keep = "glibc.malloc.mmap_threshold=33554432:glibc.malloc.trim_threshold=68719476736:glibc.malloc.top_pad=268435456";
+  const std::string keep =
+      "glibc.malloc.mmap_threshold=33554432:glibc.malloc.trim_threshold=68719476736:glibc.malloc.top_pad=268435456";
   EXPECT_EQ(tunables(""), "\"glibc.malloc.hugetlb=1:" + keep + "\"");
   EXPECT_EQ(tunables("AOBOX_NO_MALLOC_TUNABLES=1"), "null");
   EXPECT_EQ(tunables("GLIBC_TUNABLES=glibc.malloc.hugetlb=0"), "\"glibc.malloc.hugetlb=0:" + keep + "\"");
-  EXPECT_EQ(tunables("GLIBC_TUNABLES=glibc.malloc.check=0"), "\"glibc.malloc.check=0:glibc.malloc.hugetlb=1:" + keep + "\"");
+  EXPECT_EQ(tunables("GLIBC_TUNABLES=glibc.malloc.check=0"),
+            "\"glibc.malloc.check=0:glibc.malloc.hugetlb=1:" + keep + "\"");
   EXPECT_EQ(tunables("GLIBC_TUNABLES=glibc.malloc.top_pad=0"),
-            "\"glibc.malloc.top_pad=0:glibc.malloc.hugetlb=1:glibc.malloc.mmap_threshold=33554432:glibc.malloc.trim_threshold=68719476736\"");
+            "\"glibc.malloc.top_pad=0:glibc.malloc.hugetlb=1:glibc.malloc.mmap_threshold=33554432:glibc.malloc.trim_"
+            "threshold=68719476736\"");
 }
 
 TEST_F(Cli, DistanceLimitsOcclusion) {
   // With a tiny distance almost nothing occludes; unbounded the mean is lower.
   std::string near = dir + "/near.ply", far = dir + "/far.ply";
-  ASSERT_EQ(run(std::string("bake ") + AOBOX_MESHES + "/bunny.obj -o " + near + " --rays 32 -q --distance 0.01%").exit_code, 0);
+  ASSERT_EQ(
+      run(std::string("bake ") + AOBOX_MESHES + "/bunny.obj -o " + near + " --rays 32 -q --distance 0.01%").exit_code,
+      0);
   ASSERT_EQ(run(std::string("bake ") + AOBOX_MESHES + "/bunny.obj -o " + far + " --rays 32 -q").exit_code, 0);
   ReadBack a = read_back_ply(near), b = read_back_ply(far);
   double ma = 0, mb = 0;
@@ -272,6 +286,78 @@ TEST_F(Cli, UsageErrorsAndUnwritableOutput) {
   expect_no_output(dir + "/o.ply");
 }
 
+// Usage errors name what is wrong: the value that is not an integer, the
+// seed out of 64 bits, the unknown command or option (before any "required"
+// complaint). Two lines, exit 1, no output.
+TEST_F(Cli, UsageErrorsNameTheWordThatIsWrong) {
+  std::string in = file("t.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  std::string out = dir + "/o.ply";
+  struct Case {
+    std::string args, message;
+  };
+  const std::vector<Case> cases = {
+      {"bake " + in + " -o " + out + " --rays 1e3", "--rays: 1e3 is not an integer"},
+      {"bake " + in + " -o " + out + " --rays 1.5", "--rays: 1.5 is not an integer"},
+      {"bake " + in + " -o " + out + " --texels abc", "--texels: abc is not an integer"},
+      {"bake " + in + " -o " + out + " --seed -1", "--seed: -1 is not in range 0 to 18446744073709551615"},
+      {"bake " + in + " -o " + out + " --seed 99999999999999999999", "--seed: 99999999999999999999 is not in range"},
+      {"bake " + in + " -o " + out + " --seed 18446744073709551616", "is not in range"},
+      {"sweep " + in + " -o " + dir + "/s --seed -1", "--seed: -1 is not in range"},
+      {"frobnicate " + in, "unknown command 'frobnicate' (commands: bake, info, compare, render, subdivide, sweep)"},
+      {"bake --rayz 3 " + in, "unknown option '--rayz' for 'bake'"},
+      {"bake " + in + " -o " + out + " --rays=8 --texel=8", "unknown option '--texel' for 'bake'"},
+  };
+  for (const Case& c : cases) {
+    CliRun r = run(c.args);
+    EXPECT_EQ(r.exit_code, 1) << c.args << ": " << r.err;
+    EXPECT_EQ(r.err.rfind("aobox error: ", 0), 0u) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 2) << r.err;
+    EXPECT_NE(r.err.find("\nSee 'aobox --help'.\n"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(c.message), std::string::npos) << c.args << ": " << r.err;
+    expect_no_output(out);
+  }
+  // The largest seed is a seed; flags run together and -oFILE are options, not unknown words.
+  EXPECT_EQ(run("bake " + in + " -o " + out + " --rays 2 --seed 18446744073709551615").exit_code, 0);
+  CliRun joined = run("-qv bake " + in + " -o" + dir + "/p.ply --rays 2");
+  EXPECT_EQ(joined.exit_code, 0) << joined.err;
+  EXPECT_TRUE(exists(dir + "/p.ply"));
+}
+
+// An option that does nothing for the output chosen is named in one warning
+// line each; the bake goes on. -q silences them as it does other warnings.
+TEST_F(Cli, OptionsThatDoNothingForTheOutputAreNamed) {
+  std::string in = file("t.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  struct Case {
+    std::string args;
+    std::vector<std::string> warned;
+  };
+  const std::vector<Case> cases = {
+      {"-o " + dir + "/a.obj --ascii --half --box-size 8", {"--ascii", "--half", "--box-size"}},
+      {"-o " + dir + "/b.png --texels 64 --unwrap --half --ascii", {"--half", "--ascii"}},
+      {"-o " + dir + "/c.exr --texels 64 --unwrap --srgb --bits 16 --linear-colours",
+       {"--srgb", "--bits", "--linear-colours"}},
+      {"-o " + dir + "/d.ply --scheme loop --quality fast", {"--scheme", "--quality"}},
+      {"-o " + dir + "/e.ply --ascii --method cache --quality fast", {}},
+  };
+  for (const Case& c : cases) {
+    CliRun r = run("bake " + in + " --rays 4 " + c.args);
+    EXPECT_EQ(r.exit_code, 0) << c.args << ": " << r.err;
+    size_t lines = 0;
+    for (size_t at = r.err.find("aobox warning: --"); at != std::string::npos;
+         at = r.err.find("aobox warning: --", at + 1))
+      ++lines;
+    EXPECT_EQ(lines, c.warned.size()) << c.args << ": " << r.err;
+    for (const std::string& option : c.warned)
+      EXPECT_NE(r.err.find("aobox warning: " + option + " does nothing "), std::string::npos)
+          << c.args << ": " << r.err;
+    CliRun quiet = run("bake " + in + " --rays 4 -q " + c.args);
+    EXPECT_EQ(quiet.err.find("aobox warning: --"), std::string::npos) << quiet.err;
+  }
+  CliRun sub = run("subdivide " + in + " -o " + dir + "/s.obj --levels 1 --ascii");
+  EXPECT_EQ(sub.exit_code, 0) << sub.err;
+  EXPECT_NE(sub.err.find("aobox warning: --ascii does nothing for an OBJ output"), std::string::npos) << sub.err;
+}
+
 TEST_F(Cli, InfoPrintsCounts) {
   std::string err_file = dir + "/info.txt";
   std::string cmd = std::string(AOBOX_BIN) + " info " + AOBOX_MESHES + "/cellar.obj --format json > " + err_file;
@@ -303,7 +389,8 @@ TEST_F(Cli, CacheViewColoursEveryVertexBySource) {
   }
   EXPECT_GT(own, 0u);
   // The view is of the cache: with the Monte Carlo baker it is a usage error.
-  CliRun mc = run(std::string("bake ") + AOBOX_MESHES + "/bunny.obj -o " + dir + "/b.ply -q --cache-view " + dir + "/v2.ply");
+  CliRun mc =
+      run(std::string("bake ") + AOBOX_MESHES + "/bunny.obj -o " + dir + "/b.ply -q --cache-view " + dir + "/v2.ply");
   EXPECT_EQ(mc.exit_code, 1) << mc.err;
   expect_no_output(dir + "/b.ply");
   expect_no_output(dir + "/v2.ply");

@@ -1,7 +1,7 @@
+#include <fmt/core.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
-#include <fmt/core.h>
 #include <algorithm>
 #include <map>
 #include <memory>
@@ -9,6 +9,9 @@
 #include "bake/bake_job.h"
 #include "cache/cache_option_table.h"
 #include "commands.h"
+#include "ignored_options.h"
+#include "integer_range.h"
+#include "mesh/mesh_io.h"
 #include "output/atomic_file.h"
 
 namespace aobox::cli {
@@ -47,11 +50,13 @@ void print_cache_stats(const CacheStats& s) {
              "{:.1f}; box tests {}\n",
              per_point(s.rays_buffer), per_point(s.rays_near), per_point(s.rays_segment), per_point(s.rays_fallback),
              s.box_tests);
+  fmt::print(
+      stderr,
+      "aobox cache: points with empty near field {:.1f}%, interpolated from records {:.1f}%, fallback points {}, "
+      "without normal {}\n",
+      percent(s.points_near_empty), percent(s.points_near_shared), s.points_fallback, s.points_without_normal);
   fmt::print(stderr,
-             "aobox cache: points with empty near field {:.1f}%, interpolated from records {:.1f}%, fallback points {}, "
-             "without normal {}\n",
-             percent(s.points_near_empty), percent(s.points_near_shared), s.points_fallback, s.points_without_normal);
-  fmt::print(stderr, "aobox cache: records {:.1f}% (first level {:.1f}%, later levels {:.1f}%), computed alone {:.1f}%\n",
+             "aobox cache: records {:.1f}% (first level {:.1f}%, later levels {:.1f}%), computed alone {:.1f}%\n",
              percent(s.points_records), percent(s.points_records - s.points_records_later),
              percent(s.points_records_later), percent(s.points_computed_alone));
   std::string phases;
@@ -68,9 +73,9 @@ void TexelCliArgs::resolve(LightmapOptions& options) const {
 void add_texel_options(CLI::App& cmd, LightmapOptions& options, TexelCliArgs& args) {
   cmd.add_option("--texels", options.texels,
                  "Lightmap of N x N texels from the mesh's UVs instead of per-vertex values")
-      ->check(CLI::Range(1, 16384));
+      ->check(IntegerRange(1, 16384));
   cmd.add_option("--supersample", options.supersample, "Lightmap: S x S samples per texel, averaged")
-      ->check(CLI::Range(1, 8))
+      ->check(IntegerRange(1, 8))
       ->capture_default_str();
   cmd.add_option("--normals", args.normals, "Lightmap: smooth (interpolated) or face normals")
       ->check(CLI::IsMember({"smooth", "face"}))
@@ -89,14 +94,42 @@ static void add_cache_option_flags(CLI::App& cmd, std::vector<std::pair<const Ca
     std::string help = fmt::format("Cache: {} ({:g}..{:g}; overrides the preset)", spec.help, spec.min, spec.max);
     const CacheOptionSpec* entry = &spec;
     if (spec.integer)
-      cmd.add_option_function<int>(spec.flag, [&overrides, entry](const int& v) { overrides.push_back({entry, v}); },
-                                   help)
-          ->check(CLI::Range(int(spec.min), int(spec.max)));
+      cmd.add_option_function<int>(
+             spec.flag,
+             [&overrides, entry](const int& v) {
+               overrides.push_back({entry, v});
+             },
+             help)
+          ->check(IntegerRange(int64_t(spec.min), uint64_t(spec.max)));
     else
       cmd.add_option_function<double>(
-             spec.flag, [&overrides, entry](const double& v) { overrides.push_back({entry, v}); }, help)
+             spec.flag,
+             [&overrides, entry](const double& v) {
+               overrides.push_back({entry, v});
+             },
+             help)
           ->check(CLI::Range(spec.min, spec.max));
   }
+}
+
+// What each option is for, against the output and method chosen.
+std::vector<IgnoredWhen> bake_ignored_options(const BakeJob& job, bool subdividing) {
+  const std::string suffix = file_suffix(job.output);
+  const bool lightmap = job.lightmap.texels > 0;
+  std::vector<std::string> cache_flags = {"--quality"};
+  for (const CacheOptionSpec& spec : cache_option_table())
+    if (spec.flag) cache_flags.push_back(spec.flag);
+  return {
+      {lightmap && suffix == "png", {"--half"}, "for a PNG lightmap (it is for EXR)"},
+      {lightmap && suffix == "exr", {"--srgb", "--bits"}, "for an EXR lightmap (it is for PNG)"},
+      {lightmap, {"--ascii", "--linear-colours"}, "for a lightmap (it is for mesh outputs)"},
+      {!lightmap,
+       {"--half", "--srgb", "--bits", "--coverage", "--padding", "--supersample", "--normals", "--uv-set", "--unwrap"},
+       "without --texels (it is for lightmaps)"},
+      {!lightmap && suffix == "obj", {"--ascii"}, "for an OBJ output (OBJ is text; it is for PLY)"},
+      {job.method != BakeMethod::cache, cache_flags, "without --method cache"},
+      {!subdividing, {"--scheme", "--boundary", "--limit", "--max-faces"}, "without --subdivide"},
+  };
 }
 
 bool want_progress(const CommonFlags& common) { return !common.quiet && ::isatty(STDERR_FILENO); }
@@ -118,17 +151,20 @@ void add_bake_command(CLI::App& app, const CommonFlags& common, Runners& runners
   CLI::App* cmd = app.add_subcommand(
       "bake", "Bake per-vertex accessibility into a PLY or OBJ mesh, or with --texels a lightmap (EXR or PNG)");
   cmd->add_option("mesh", args->job.input, "Input mesh (.obj, .ply, .off, .stl)")->required();
-  cmd->add_option("-o,--output", args->job.output, "Output mesh (.ply or .obj), or lightmap (.exr or .png) with --texels")
+  cmd->add_option("-o,--output", args->job.output,
+                  "Output mesh (.ply or .obj), or lightmap (.exr or .png) with --texels")
       ->required();
   cmd->add_option("--method", args->method, "Baker: mc (Monte Carlo reference) or cache (ambient boxes)")
       ->check(CLI::IsMember({"mc", "cache"}))
       ->capture_default_str();
   cmd->add_option("--rays", args->job.monte_carlo.rays, "Rays per point for Monte Carlo")
-      ->check(CLI::Range(1u, 1u << 20))
+      ->check(IntegerRange(1, 1u << 20))
       ->capture_default_str();
-  cmd->add_option("--seed", args->job.monte_carlo.seed, "Random seed; same seed, same output")->capture_default_str();
+  cmd->add_option("--seed", args->job.monte_carlo.seed, "Random seed; same seed, same output")
+      ->check(IntegerRange(0, UINT64_MAX))
+      ->capture_default_str();
   cmd->add_option("--threads", args->job.threads, "Worker threads (0 = all cores)")
-      ->check(CLI::Range(0, 1024))
+      ->check(IntegerRange(0, 1024))
       ->capture_default_str();
   cmd->add_option("--distance", args->distance,
                   "Maximum occluder distance: world units, or a percentage of the bounding-box diagonal (5%); "
@@ -142,7 +178,7 @@ void add_bake_command(CLI::App& app, const CommonFlags& common, Runners& runners
                   "Cache: also write a mesh (.ply/.obj) coloured by where each value came from (grey traced "
                   "by the cache, blue interpolated from records, red Monte Carlo fallback, yellow no normal)");
   cmd->add_option("--subdivide", args->subdivide, "Subdivide N levels before baking (OpenSubdiv; 0 = off)")
-      ->check(CLI::Range(0, kMaxSubdivisionLevels))
+      ->check(IntegerRange(0, kMaxSubdivisionLevels))
       ->capture_default_str();
   add_subdivision_options(*cmd, args->subdivision);
   cmd->add_option("--quality", args->quality, "Cache preset: fast, default or accurate (docs/cache.md)")
@@ -172,12 +208,12 @@ void add_bake_command(CLI::App& app, const CommonFlags& common, Runners& runners
     job.lightmap.padding = parse_padding(args->padding);
     args->texel.resolve(job.lightmap);
     job.lightmap.srgb = args->srgb;
+    warn_ignored_options(*cmd, bake_ignored_options(job, args->subdivide > 0), common.quiet);
     if (want_progress(common)) job.progress = make_terminal_progress_bar();
     BakeSummary s = run_bake(job);
     if (!job.report_path.empty()) write_text_file(job.report_path, bake_report_json(job, s));
     std::string warnings = warning_summary(s.check);
-    if (!common.quiet && !warnings.empty())
-      fmt::print(stderr, "aobox warning: {}: {}\n", job.input, warnings);
+    if (!common.quiet && !warnings.empty()) fmt::print(stderr, "aobox warning: {}: {}\n", job.input, warnings);
     std::string lightmap_warnings = job.lightmap.texels > 0 ? lightmap_warning_summary(s.lightmap) : "";
     if (!common.quiet && !lightmap_warnings.empty())
       fmt::print(stderr, "aobox warning: {}: {}\n", job.input, lightmap_warnings);
@@ -189,7 +225,8 @@ void add_bake_command(CLI::App& app, const CommonFlags& common, Runners& runners
                  job.lightmap.texels, job.lightmap.texels, t.covered_texels, t.centre_outside_texels,
                  s.lightmap.samples, t.charts, t.seam_edges, t.seam_links, t.inside_texels, s.lightmap.padded_texels);
       if (!s.lightmap.unwrapped_mesh.empty())
-        fmt::print(stderr, "aobox lightmap: --unwrap: {} charts, {:.1f}% of the square, {:.4g} world units per texel -> {}\n",
+        fmt::print(stderr,
+                   "aobox lightmap: --unwrap: {} charts, {:.1f}% of the square, {:.4g} world units per texel -> {}\n",
                    s.lightmap.unwrap.charts, 100.0 * s.lightmap.unwrap.fill, s.lightmap.unwrap.texel_world,
                    s.lightmap.unwrapped_mesh);
     }

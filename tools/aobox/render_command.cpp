@@ -8,6 +8,7 @@
 #include "commands.h"
 #include "core/error.h"
 #include "core/parallel.h"
+#include "integer_range.h"
 #include "mesh/mesh_io.h"
 #include "metrics/baked_values.h"
 #include "output/atomic_file.h"
@@ -28,10 +29,10 @@ void add_render_command(CLI::App& app, const CommonFlags& common, Runners& runne
   cmd->add_option("baked", args->input, "Baked mesh (.ply with 'ao', or .obj with v x y z r g b)")->required();
   cmd->add_option("-o,--output", args->output, "Output image (.png)")->required();
   cmd->add_option("--width", args->preview.width, "Image width in pixels")
-      ->check(CLI::Range(1, 16384))
+      ->check(IntegerRange(1, 16384))
       ->capture_default_str();
   cmd->add_option("--height", args->preview.height, "Image height in pixels")
-      ->check(CLI::Range(1, 16384))
+      ->check(IntegerRange(1, 16384))
       ->capture_default_str();
   cmd->add_option("--up", args->up, "The mesh's up axis: y (scans) or z (CAD, Blender)")
       ->check(CLI::IsMember({"y", "z"}))
@@ -50,7 +51,7 @@ void add_render_command(CLI::App& app, const CommonFlags& common, Runners& runne
   cmd->add_flag("--cull-backfaces", args->preview.cull_backfaces,
                 "See through faces turned away from the camera (look into a room from outside)");
   cmd->add_option("--threads", args->threads, "Worker threads (0 = all cores)")
-      ->check(CLI::Range(0, 1024))
+      ->check(IntegerRange(0, 1024))
       ->capture_default_str();
 
   runners.push_back([cmd, args, &common]() -> int {

@@ -5,6 +5,8 @@
 
 #include "commands.h"
 #include "core/error.h"
+#include "ignored_options.h"
+#include "integer_range.h"
 #include "mesh/mesh_check.h"
 #include "mesh/mesh_io.h"
 #include "output/atomic_file.h"
@@ -26,7 +28,7 @@ void add_subdivision_options(CLI::App& cmd, SubdivisionCliArgs& args) {
   cmd.add_flag("--limit", args.options.limit, "Move vertices onto the limit surface and use its normals");
   cmd.add_option("--max-faces", args.options.max_faces,
                  "Refuse a subdivision that would make more faces than this (checked before allocating)")
-      ->check(CLI::Range(uint64_t(1), kMaxSubdividedFacesCeiling))
+      ->check(IntegerRange(1, kMaxSubdividedFacesCeiling))
       ->capture_default_str();
 }
 
@@ -59,7 +61,7 @@ void add_subdivide_command(CLI::App& app, const CommonFlags& common, Runners& ru
   cmd->add_option("-o,--output", args->output, "Output mesh (.ply or .obj; .obj keeps UVs)")->required();
   cmd->add_option("--levels", args->levels, "Subdivision levels (each multiplies the face count by about 4)")
       ->required()
-      ->check(CLI::Range(0, kMaxSubdivisionLevels));
+      ->check(IntegerRange(0, kMaxSubdivisionLevels));
   add_subdivision_options(*cmd, args->subdivision);
   cmd->add_flag("--ascii", args->ascii, "Write ascii PLY instead of binary");
 
@@ -70,6 +72,8 @@ void add_subdivide_command(CLI::App& app, const CommonFlags& common, Runners& ru
       throw file_error(ErrorCode::usage, args->output, "unknown output format (aobox writes .ply and .obj meshes)");
     ensure_not_same_file(args->input, args->output);
     ensure_writable_target(args->output);
+    warn_ignored_options(*cmd, {{suffix == "obj", {"--ascii"}, "for an OBJ output (OBJ is text; it is for PLY)"}},
+                         common.quiet);
     SubdivisionOptions options = args->subdivision.resolve(args->levels);
     Mesh mesh = read_mesh(args->input);
     SubdivisionStats stats;

@@ -15,6 +15,7 @@
 #include "commands.h"
 #include "core/error.h"
 #include "core/path.h"
+#include "integer_range.h"
 #include "mesh/mesh_io.h"
 #include "output/atomic_file.h"
 #include "output/heatmap_image.h"
@@ -56,7 +57,7 @@ void add_sweep_command(CLI::App& app, const CommonFlags& common, Runners& runner
     TexelCliArgs texel;
     std::string heatmap;
     std::string heatmap_run = "default";  // the default preset
-    double heatmap_scale = 0;  // 0 = the threshold, as `compare`
+    double heatmap_scale = 0;             // 0 = the threshold, as `compare`
   };
   auto args = std::make_shared<Args>();
   SweepOptions& o = args->options;
@@ -66,7 +67,7 @@ void add_sweep_command(CLI::App& app, const CommonFlags& common, Runners& runner
   cmd->add_option("-o,--output", args->prefix,
                   "Output prefix: writes PREFIX.csv, PREFIX.json, PREFIX.svg (default: MESH_sweep)");
   cmd->add_option("--subdivide", args->subdivide, "Subdivide N levels before baking (OpenSubdiv; 0 = off)")
-      ->check(CLI::Range(0, kMaxSubdivisionLevels))
+      ->check(IntegerRange(0, kMaxSubdivisionLevels))
       ->capture_default_str();
   add_subdivision_options(*cmd, args->subdivision);
   cmd->add_option("--distance", args->distance,
@@ -80,27 +81,33 @@ void add_sweep_command(CLI::App& app, const CommonFlags& common, Runners& runner
   cmd->add_option("--heatmap-scale", args->heatmap_scale, "|error| shown as full red (default: the threshold)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--ref-rays", o.reference_rays, "Rays per point of the Monte Carlo reference")
-      ->check(CLI::Range(1u, 1u << 20))
+      ->check(IntegerRange(1, 1u << 20))
       ->capture_default_str();
   cmd->add_option("--subset", o.subset_size, "Points scored against the reference (seeded random subset; 0 = all)")
+      ->check(IntegerRange(0, UINT32_MAX))
       ->capture_default_str();
-  cmd->add_option("--subset-seed", o.subset_seed, "Seed of the subset")->capture_default_str();
+  cmd->add_option("--subset-seed", o.subset_seed, "Seed of the subset")
+      ->check(IntegerRange(0, UINT64_MAX))
+      ->capture_default_str();
   cmd->add_option("--mc-rays", args->mc_rays, "Monte Carlo ray counts, comma-separated (default 8,16,32,64,128,256)")
       ->delimiter(',')
-      ->check(CLI::Range(1u, 1u << 20));
+      ->check(IntegerRange(1, 1u << 20));
   cmd->add_flag("--quick", args->quick,
                 "Fewer runs: Monte Carlo at 8,32,128 (unless --mc-rays) and the three cache presets only");
   cmd->add_option("--cache", args->cache_specs,
                   "A cache configuration instead of the presets and variations, e.g. quality=fast,k=12,R=10,rho=3 "
-                  "(names: quality, " + cache_option_aliases() + "); repeat for more")
+                  "(names: quality, " +
+                      cache_option_aliases() + "); repeat for more")
       ->expected(1)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
-  cmd->add_option("--seed", o.seed, "Seed of every Monte Carlo and cache run")->capture_default_str();
+  cmd->add_option("--seed", o.seed, "Seed of every Monte Carlo and cache run")
+      ->check(IntegerRange(0, UINT64_MAX))
+      ->capture_default_str();
   cmd->add_option("--threads", o.threads, "Worker threads (0 = all cores)")
-      ->check(CLI::Range(0, 1024))
+      ->check(IntegerRange(0, 1024))
       ->capture_default_str();
   cmd->add_option("--repeat", o.repeats, "Bake each run N times and keep the fastest (for a shared machine)")
-      ->check(CLI::Range(1, 100))
+      ->check(IntegerRange(1, 100))
       ->capture_default_str();
   cmd->add_option("--threshold", o.metrics.threshold, "Count points whose |error| exceeds this")
       ->check(CLI::NonNegativeNumber)
@@ -134,7 +141,8 @@ void add_sweep_command(CLI::App& app, const CommonFlags& common, Runners& runner
         throw Error(ErrorCode::usage, "--heatmap draws a lightmap's error: it needs --texels N");
       if (file_suffix(args->heatmap) != "png")
         throw file_error(ErrorCode::usage, args->heatmap, "the heatmap of a lightmap sweep is written as a .png image");
-      if (!(heatmap_scale > 0)) throw Error(ErrorCode::usage, "--heatmap needs --heatmap-scale > 0 when --threshold is 0");
+      if (!(heatmap_scale > 0))
+        throw Error(ErrorCode::usage, "--heatmap needs --heatmap-scale > 0 when --threshold is 0");
       o.heatmap_run = args->heatmap_run;
     } else if (cmd->count("--heatmap-run")) {
       throw Error(ErrorCode::usage, "--heatmap-run chooses the run --heatmap draws: give --heatmap OUT.png too");
