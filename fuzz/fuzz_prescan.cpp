@@ -49,7 +49,7 @@ void fuzz_stl(const std::string& bytes) {
 
 void fuzz_obj(const std::string& bytes) {
   std::istringstream in(bytes);
-  std::string text = aobox::obj_text_without_bom(in);
+  std::string text = aobox::obj_text_normalised(in);
   std::istringstream lines(text.empty() ? bytes : text);
   aobox::find_bad_obj_face_line(lines);
   std::istringstream vertices(text.empty() ? bytes : text);

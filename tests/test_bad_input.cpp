@@ -19,7 +19,6 @@
 #include <limits>
 #include <random>
 #include <sstream>
-#include <cmath>
 #include <string>
 #include <vector>
 
@@ -68,7 +67,6 @@ std::string binary_stl(uint32_t claimed, int triangles, float bad = 0.0f) {
   for (int t = 0; t < triangles; ++t) s += floats({0, 0, 1, 0, 0, 0, 1, bad, 0, 0, 1, 0}) + std::string(2, '\0');
   return s;
 }
-
 
 class BadInput : public ::testing::Test {
  protected:
@@ -171,12 +169,70 @@ TEST_F(BadInput, RandomBytes) {
       if (k == 2 && std::string(suffix) == "ply") content = "ply\n" + content;  // past the magic word
       expect_invalid(std::string("random") + std::to_string(k) + "." + suffix, content, "");
     }
+  // OBJ random bytes say so rather than "has no vertices".
+  std::string content(3000, '\0');
+  for (char& c : content) c = char(rng() & 0xff);
+  expect_invalid("random.obj", content, "looks like binary data, not OBJ text");
+}
+
+// ASCII saved as UTF-16 without a byte-order mark: each format says what the
+// file looks like (an STL said "binary STL header claims 2097162 triangles",
+// an OBJ "has no vertices").
+TEST_F(BadInput, Utf16WithoutByteOrderMarkIsNamed) {
+  auto utf16_le = [](const std::string& ascii) {
+    std::string out;
+    for (char c : ascii) out += std::string{c, '\0'};
+    return out;
+  };
+  auto utf16_be = [](const std::string& ascii) {
+    std::string out;
+    for (char c : ascii) out += std::string{'\0', c};
+    return out;
+  };
+  const std::string stl =
+      "solid x\n facet normal 0 0 1\n  outer loop\n   vertex 0 0 0\n   vertex 1 0 0\n   vertex 0 1 0\n"
+      "  endloop\n endfacet\nendsolid x\n";
+  expect_invalid("le.stl", utf16_le(stl), "looks like UTF-16 text without a byte-order mark, not an STL");
+  expect_invalid("be.stl", utf16_be(stl), "looks like UTF-16 text without a byte-order mark, not an STL");
+  const std::string obj = kTriangleObj + "f 1 2 3\n";
+  expect_invalid("le.obj", utf16_le(obj), "looks like UTF-16 text without a byte-order mark, not OBJ text");
+  expect_invalid("be.obj", utf16_be(obj), "looks like UTF-16 text without a byte-order mark, not OBJ text");
+}
+
+// A coordinate past float range names its line and value (it said "vertex
+// index out of range": OpenMesh drops the line).
+TEST_F(BadInput, ObjCoordinateOutOfFloatRange) {
+  expect_invalid("big.obj", "v 0 0 0\nv 1e39 0 0\nv 0 1 0\nf 1 2 3\n",
+                 "line 2: vertex coordinate '1e39' is out of float range");
+  expect_invalid("small.obj", "v 0 0 0\nv 1 -4e38 0\nv 0 1 0\nf 1 2 3\n",
+                 "line 2: vertex coordinate '-4e38' is out of float range");
+}
+
+// File content quoted in a message is escaped: a binary token's escape
+// sequences never reach the terminal raw.
+TEST_F(BadInput, QuotedFileContentIsEscaped) {
+  const std::string obj = kTriangleObj + "f 1 2 \x1b[31mRED\xff\n";
+  expect_invalid("escape.obj", obj, "line 4: face corner '\\x1b[31mRED\\xff' has no vertex index");
+  const std::string off = "OFF\n3 1 0\n0 0 0\n1 \x1b]0;title\x07 0\n0 1 0\n3 0 1 2\n";
+  expect_invalid("escape.off", off, "'\\x1b]0;title\\x07'");
+  CliRun r = run("bake " + in_dir + "/escape.obj -o " + out_dir + "/out.ply -q");
+  for (char c : r.err) EXPECT_TRUE(c == '\n' || (uint8_t(c) >= 0x20 && uint8_t(c) < 0x7f)) << r.err;
 }
 
 TEST_F(BadInput, NotARegularReadableFile) {
   std::string folder = in_dir + "/folder.ply";
   ASSERT_EQ(::mkdir(folder.c_str(), 0755), 0);
   expect_clean_failure("bake " + folder + " -o " + out_dir + "/out.ply", 2, folder, "is a directory");
+  // A device and a FIFO (with a writer waiting) are refused at once, not read
+  // as "file is empty" or forever (/dev/zero).
+  expect_clean_failure("bake /dev/zero -o " + out_dir + "/out.ply", 2, "/dev/zero", "is a device, not a mesh file");
+  std::string fifo = in_dir + "/fifo.obj";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0644), 0);
+  std::string writer = "(timeout 20 sh -c 'printf \"" + std::string("v 0 0 0\\nv 1 0 0\\nv 0 1 0\\nf 1 2 3\\n") +
+                       "\" > " + fifo + "' &)";
+  ASSERT_EQ(std::system(writer.c_str()), 0);
+  expect_clean_failure("bake " + fifo + " -o " + out_dir + "/out.ply", 2, fifo, "is a pipe (FIFO), not a mesh file");
+  std::system(("timeout 5 cat " + fifo + " > /dev/null").c_str());  // let the writer go
   std::string through_file = input("plain.obj", kTriangleObj + "f 1 2 3\n") + "/mesh.obj";
   expect_clean_failure("bake " + through_file + " -o " + out_dir + "/out.ply", 2, through_file, "no such file");
   if (::geteuid() != 0) {  // root reads anything
@@ -223,7 +279,9 @@ TEST_F(BadInput, AbsurdCountsInHeaders) {
   // A line without a keyword is now a comment to aobox's own reader (issue 18).
   expect_invalid("bad_keyword.ply", "ply\nformat ascii 1.0\nelement vertex 3\npro`erty float x\nend_header\n",
                  "PLY element 'vertex' has no x, y and z properties");
-  expect_invalid("bad_version.ply", "ply\nformat ascii \xcd\xcd" "1.0\nelement vertex 3\nend_header\n",
+  expect_invalid("bad_version.ply",
+                 "ply\nformat ascii \xcd\xcd"
+                 "1.0\nelement vertex 3\nend_header\n",
                  "format line is not 'format ascii 1.0'");
   expect_invalid("long_version.ply",
                  "ply\nformat ascii 1" + std::string(90, '3') + ".0\nelement vertex 3\nend_header\n",
@@ -411,9 +469,9 @@ TEST_F(BadInput, OutputsNamingTheSameFile) {
 
 TEST_F(BadInput, CacheViewWithTexelsIsAUsageError) {
   std::string in = input("t.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n");
-  expect_clean_failure("bake " + in + " -o " + out_dir + "/o.exr --texels 8 --method cache --cache-view " + out_dir +
-                           "/v.ply",
-                       1, "", "--cache-view colours a vertex bake's mesh; with --texels there is none", in);
+  expect_clean_failure(
+      "bake " + in + " -o " + out_dir + "/o.exr --texels 8 --method cache --cache-view " + out_dir + "/v.ply", 1, "",
+      "--cache-view colours a vertex bake's mesh; with --texels there is none", in);
 }
 
 TEST_F(BadInput, AsciiStlCutMidFacet) {
@@ -442,10 +500,11 @@ TEST_F(BadInput, OutputLimitsCheckedBeforeTheBake) {
 }
 
 TEST_F(BadInput, NanNormalsInPlyReplacedWithAWarning) {
-  std::string ply = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
-                    "property float nx\nproperty float ny\nproperty float nz\nelement face 1\n"
-                    "property list uchar int vertex_indices\nend_header\n"
-                    "0 0 0 0 0 1\n1 0 0 nan nan nan\n0 1 0 0 0 1\n3 0 1 2\n";
+  std::string ply =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+      "property float nx\nproperty float ny\nproperty float nz\nelement face 1\n"
+      "property list uchar int vertex_indices\nend_header\n"
+      "0 0 0 0 0 1\n1 0 0 nan nan nan\n0 1 0 0 0 1\n3 0 1 2\n";
   std::string in = input("nan_normals.ply", ply);
   std::string out = out_dir + "/o.ply";
   CliRun r = run("bake " + in + " -o " + out + " --rays 4");

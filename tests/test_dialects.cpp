@@ -4,6 +4,7 @@
 // used to be read wrong without a word.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstdint>
@@ -350,6 +351,18 @@ TEST_F(Dialects, ObjUtf16WithByteOrderMark) {
   expect_same_mesh(read("utf16be.obj", utf16(kQuadObj, true)), plain);  // assimp's OBJ/box_UTF16BE.obj
   expect_same_mesh(read("utf16le.obj", utf16(kQuadObj, false)), plain);
   EXPECT_NE(read_error("odd.obj", utf16(kQuadObj, false) + "x").find("odd number of bytes"), std::string::npos);
+}
+
+// Classic Mac OS line ends (CR alone): OpenMesh read one long line ("has no
+// faces"). Read as lines, with or without a byte-order mark; CR LF as before.
+TEST_F(Dialects, ObjCrOnlyLineEndings) {
+  Mesh plain = read("plain.obj", kQuadObj);
+  std::string cr = kQuadObj, crlf;
+  std::replace(cr.begin(), cr.end(), '\n', '\r');
+  for (char c : kQuadObj) crlf += c == '\n' ? std::string("\r\n") : std::string(1, c);
+  expect_same_mesh(read("cr.obj", cr), plain);
+  expect_same_mesh(read("cr_bom.obj", "\xef\xbb\xbf" + cr), plain);
+  expect_same_mesh(read("crlf.obj", crlf), plain);
 }
 
 // --- Said, not silent ----------------------------------------------------------

@@ -27,7 +27,15 @@ class Error : public std::runtime_error {
   ErrorCode code_;
 };
 
-// "path: problem", the one form every file-related message takes.
+// "path: problem", the one form every file-related message takes. The
+// problem passes through printable(): it may quote the file's bytes.
 Error file_error(ErrorCode code, const std::string& path, const std::string& problem);
+
+// `text` safe to print on a terminal: control bytes, bytes that are not
+// UTF-8 and C1 controls as \xNN (a quoted token of a binary file would
+// otherwise reach the terminal raw, escape sequences and all), and at most
+// kMaxPrintableBytes of it (then "..."). Valid UTF-8 (a path with an umlaut)
+// stays as it is; printable(printable(t)) == printable(t).
+std::string printable(const std::string& text);
 
 }  // namespace aobox

@@ -17,9 +17,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <fstream>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <sstream>
 #include <unordered_map>
 
@@ -142,9 +142,7 @@ class MeshImporter final : public OM::IO::BaseImporter {
     vertex_has_texcoord[size_t(vh.idx())] = true;
     any_vertex_texcoord = true;
   }
-  void set_texcoord(OM::VertexHandle vh, const OM::Vec3f& t) override {
-    set_texcoord(vh, OM::Vec2f(t[0], t[1]));
-  }
+  void set_texcoord(OM::VertexHandle vh, const OM::Vec3f& t) override { set_texcoord(vh, OM::Vec2f(t[0], t[1])); }
   void set_point(OM::VertexHandle vh, const OM::Vec3f& p) override {
     if (valid_vertex(vh)) mesh_.positions[size_t(vh.idx())] = Vec3d(p[0], p[1], p[2]);
   }
@@ -196,9 +194,7 @@ class MeshImporter final : public OM::IO::BaseImporter {
     if (!mesh_.file_normals.empty()) mesh_.file_normals.resize(mesh_.vertex_count());
     return OM::VertexHandle(int(mesh_.vertex_count() - 1));
   }
-  bool valid_vertex(OM::VertexHandle vh) const {
-    return vh.is_valid() && size_t(vh.idx()) < mesh_.vertex_count();
-  }
+  bool valid_vertex(OM::VertexHandle vh) const { return vh.is_valid() && size_t(vh.idx()) < mesh_.vertex_count(); }
   void note_problem(const std::string& problem) {
     if (first_problem.empty()) first_problem = problem;
   }
@@ -304,6 +300,15 @@ uint64_t check_readable(const std::string& path) {
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0) throw file_error(ErrorCode::io, path, "no such file");
   if (S_ISDIR(st.st_mode)) throw file_error(ErrorCode::io, path, "is a directory, not a mesh file");
+  // A FIFO, a device or a socket has no size to check a header against, and
+  // /dev/zero never ends: aobox reads files.
+  if (!S_ISREG(st.st_mode))
+    throw file_error(ErrorCode::io, path,
+                     std::string("is ") +
+                         (S_ISFIFO(st.st_mode)                         ? "a pipe (FIFO)"
+                          : S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode) ? "a device"
+                                                                       : "not a regular file") +
+                         ", not a mesh file: save the data to a file and read that");
   {
     std::ifstream probe(path, std::ios::binary);
     if (!probe) throw file_error(ErrorCode::io, path, "cannot be opened for reading");
@@ -348,7 +353,7 @@ ReadPlan prescan(const std::string& path, const std::string& suffix, uint64_t fi
                            " after the header's " + std::to_string(scan.faces) + " faces ignored");
     plan.text = std::move(scan.normalised);
   } else {
-    plan.text = obj_text_without_bom(in);
+    plan.text = obj_text_normalised(in);
     plan.from_memory = !plan.text.empty();
     std::string bad;
     if (plan.from_memory) {
@@ -366,8 +371,8 @@ ReadPlan prescan(const std::string& path, const std::string& suffix, uint64_t fi
 
 // OpenMesh's reader over the file or the plan's text, into `importer`.
 // Returns OpenMesh's verdict; `reason` is the first line it logged.
-bool read_with_openmesh(const std::string& path, const std::string& suffix, uint64_t file_bytes,
-                        const ReadPlan& plan, MeshImporter& importer, OM::IO::Options& options, std::string& reason) {
+bool read_with_openmesh(const std::string& path, const std::string& suffix, uint64_t file_bytes, const ReadPlan& plan,
+                        MeshImporter& importer, OM::IO::Options& options, std::string& reason) {
   OpenMeshLogCapture log;
   bool ok = false;
   try {
@@ -433,6 +438,9 @@ Mesh read_with_plan(const std::string& path, const std::string& suffix, uint64_t
   bool ok = read_with_openmesh(path, suffix, file_bytes, plan, importer, options, reason);
   bool failed = !importer.first_problem.empty() || !ok || mesh.vertex_count() == 0 || mesh.face_count() == 0;
   if (failed && suffix == "obj") {
+    std::ifstream head(path, std::ios::binary);
+    if (std::string not_text = obj_not_text_problem(head); !not_text.empty())
+      throw file_error(ErrorCode::invalid_input, path, not_text);
     std::string bad;
     if (plan.from_memory) {
       std::istringstream text(plan.text);

@@ -125,14 +125,26 @@ StlScan prescan_stl(std::istream& in, uint64_t file_bytes);
 // one vertex (in order of first use, as OpenMesh numbered them).
 Mesh stl_mesh(const StlScan& scan);
 
+// What the first bytes of a file that was meant to be text look like
+// (prescan_common.cpp): ASCII saved as UTF-16 without a byte-order mark (every
+// other byte zero), or binary data (control bytes that text does not have).
+bool looks_like_utf16_without_bom(const std::string& head);
+bool looks_like_binary(const std::string& head);
+
 // --- OBJ (prescan_obj.cpp) -----------------------------------------------------
 
 // A file that starts with a UTF-8 byte-order mark (OpenMesh then loses the
-// first line) or is UTF-16 with one: its text as UTF-8 without the mark, to
-// be read from memory. Empty when the file is plain. Throws InputProblem on
-// UTF-16 that is not text (an odd length, a character outside ASCII where
-// OBJ's syntax is).
-std::string obj_text_without_bom(std::istream& in);
+// first line), is UTF-16 with one, or ends its lines with CR alone (classic
+// Mac OS; OpenMesh reads it as one line): its text as UTF-8 without the mark,
+// lines ending in LF, to be read from memory. Empty when the file is plain.
+// Throws InputProblem on UTF-16 that is not text (an odd length, a broken
+// surrogate pair).
+std::string obj_text_normalised(std::istream& in);
+
+// Why an OBJ that gave no mesh is not OBJ text ("looks like UTF-16 text
+// without a byte-order mark", "looks like binary data"), from its first
+// bytes; "" when it looks like text.
+std::string obj_not_text_problem(std::istream& in);
 
 // The first face line with a corner without a vertex index, or with fewer
 // than 3 corners, as a problem message; "" when there is none. OpenMesh

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <string>
 
 #include "mesh/prescan.h"
 
@@ -34,6 +35,28 @@ bool is_stream_number(const std::string& t, bool integer) {
     while (digit(i)) ++i;
   }
   return i == n && std::isfinite(std::strtod(t.c_str(), nullptr));
+}
+
+bool looks_like_utf16_without_bom(const std::string& head) {
+  size_t pairs = 0, ascii_le = 0, ascii_be = 0;
+  for (size_t i = 0; i + 1 < head.size(); i += 2, ++pairs) {
+    const auto a = uint8_t(head[i]), b = uint8_t(head[i + 1]);
+    ascii_le += a != 0 && a < 0x80 && b == 0;
+    ascii_be += a == 0 && b != 0 && b < 0x80;
+  }
+  // 90%: ASCII text as UTF-16 is all such pairs; a binary mesh's floats are
+  // not (four bytes, at most one of them zero in a typical coordinate).
+  return pairs >= 2 && (ascii_le * 10 >= pairs * 9 || ascii_be * 10 >= pairs * 9);
+}
+
+bool looks_like_binary(const std::string& head) {
+  size_t odd = 0;
+  for (char ch : head) {
+    const auto c = uint8_t(ch);
+    odd += c < 0x20 && c != '\t' && c != '\n' && c != '\r' && c != '\f' && c != '\v';
+  }
+  // 5%: text has none of these bytes; a stray one in a comment is not binary.
+  return odd * 20 > head.size();
 }
 
 }  // namespace aobox

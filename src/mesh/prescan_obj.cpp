@@ -1,6 +1,8 @@
 // OBJ pre-scan (prescan.h): byte-order marks, face lines and vertex lines
 // OpenMesh's OBJ reader misreads.
+#include <algorithm>
 #include <cerrno>
+#include <cfloat>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -56,18 +58,41 @@ std::string utf16_to_utf8(const std::string& bytes, bool big_endian) {
 
 }  // namespace
 
-std::string obj_text_without_bom(std::istream& in) {
+std::string obj_text_normalised(std::istream& in) {
   char mark[3] = {};
   in.read(mark, 3);
   const auto got = size_t(in.gcount());
   const bool utf8 = got == 3 && mark[0] == '\xef' && mark[1] == '\xbb' && mark[2] == '\xbf';
   const bool utf16_le = got >= 2 && mark[0] == '\xff' && mark[1] == '\xfe';
   const bool utf16_be = got >= 2 && mark[0] == '\xfe' && mark[1] == '\xff';
-  if (!utf8 && !utf16_le && !utf16_be) return {};
   in.clear();
-  in.seekg(utf8 ? 3 : 2);
-  std::string rest((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  return utf8 ? rest : utf16_to_utf8(rest, utf16_be);
+  in.seekg(utf8 ? 3 : (utf16_le || utf16_be ? 2 : 0));
+  std::string text;
+  if (utf8 || utf16_le || utf16_be) {
+    std::string rest((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    text = utf8 ? std::move(rest) : utf16_to_utf8(rest, utf16_be);
+  } else {
+    // A CR in the first 64 KiB (a few thousand lines) and no LF: CR-only lines.
+    std::string head(size_t(64) << 10, '\0');
+    in.read(head.data(), std::streamsize(head.size()));
+    head.resize(size_t(in.gcount()));
+    if (head.find('\r') == std::string::npos || head.find('\n') != std::string::npos) return {};
+    in.clear();
+    in.seekg(0);
+    text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  if (text.find('\n') == std::string::npos) std::replace(text.begin(), text.end(), '\r', '\n');
+  return text;
+}
+
+std::string obj_not_text_problem(std::istream& in) {
+  std::string head(4096, '\0');  // a page: enough lines to tell text from data
+  in.read(head.data(), std::streamsize(head.size()));
+  head.resize(size_t(in.gcount()));
+  if (looks_like_utf16_without_bom(head))
+    return "looks like UTF-16 text without a byte-order mark, not OBJ text (save it as UTF-8)";
+  if (looks_like_binary(head)) return "looks like binary data, not OBJ text";
+  return {};
 }
 
 // OpenMesh's OBJ reader drops a face line with fewer than 3 vertices without
@@ -121,6 +146,11 @@ std::string find_bad_obj_vertex_line(std::istream& in) {
       }
       if (!std::isfinite(value)) {
         bad = "line " + std::to_string(number) + ": vertex has a non-finite coordinate (" + token + ")";
+        return false;
+      }
+      if (std::fabs(value) > FLT_MAX) {  // OpenMesh reads floats and drops the line
+        bad = "line " + std::to_string(number) + ": vertex coordinate '" + token +
+              "' is out of float range (OBJ coordinates are read as 32-bit floats, at most 3.4e38)";
         return false;
       }
     }

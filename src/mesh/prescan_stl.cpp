@@ -153,6 +153,8 @@ StlScan prescan_stl(std::istream& in, uint64_t file_bytes) {
   }
   if ((head[0] == '\xff' && head[1] == '\xfe') || (head[0] == '\xfe' && head[1] == '\xff'))
     throw InputProblem("is UTF-16 text, not an STL (save it as ascii STL)");
+  if (whole_head && looks_like_utf16_without_bom(std::string(head, sizeof head)))
+    throw InputProblem("looks like UTF-16 text without a byte-order mark, not an STL (save it as ascii STL)");
   if (!whole_head)
     throw InputProblem("is neither an ascii STL nor long enough for a binary STL (" + std::to_string(file_bytes) +
                        " bytes)");

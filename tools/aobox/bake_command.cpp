@@ -9,6 +9,7 @@
 #include "bake/bake_job.h"
 #include "cache/cache_option_table.h"
 #include "commands.h"
+#include "core/error.h"
 #include "ignored_options.h"
 #include "integer_range.h"
 #include "mesh/mesh_io.h"
@@ -213,10 +214,11 @@ void add_bake_command(CLI::App& app, const CommonFlags& common, Runners& runners
     BakeSummary s = run_bake(job);
     if (!job.report_path.empty()) write_text_file(job.report_path, bake_report_json(job, s));
     std::string warnings = warning_summary(s.check);
-    if (!common.quiet && !warnings.empty()) fmt::print(stderr, "aobox warning: {}: {}\n", job.input, warnings);
+    if (!common.quiet && !warnings.empty())
+      fmt::print(stderr, "aobox warning: {}: {}\n", printable(job.input), printable(warnings));
     std::string lightmap_warnings = job.lightmap.texels > 0 ? lightmap_warning_summary(s.lightmap) : "";
     if (!common.quiet && !lightmap_warnings.empty())
-      fmt::print(stderr, "aobox warning: {}: {}\n", job.input, lightmap_warnings);
+      fmt::print(stderr, "aobox warning: {}: {}\n", printable(job.input), printable(lightmap_warnings));
     if (common.verbose && job.lightmap.texels > 0) {
       const TexelStats& t = s.lightmap.texels;
       fmt::print(stderr,

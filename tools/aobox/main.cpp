@@ -90,7 +90,7 @@ int main(int argc, char** argv) {
   aobox::cli::add_sweep_command(app, common, runners);
 
   if (std::string unknown = first_unknown_word(app, argc, argv); !unknown.empty()) {
-    fmt::print(stderr, "aobox error: {}\nSee 'aobox --help'.\n", unknown);
+    fmt::print(stderr, "aobox error: {}\nSee 'aobox --help'.\n", aobox::printable(unknown));
     return int(aobox::ErrorCode::usage);
   }
   try {
@@ -102,7 +102,7 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    fmt::print(stderr, "aobox error: {}\nSee 'aobox --help'.\n", e.what());
+    fmt::print(stderr, "aobox error: {}\nSee 'aobox --help'.\n", aobox::printable(e.what()));
     return int(aobox::ErrorCode::usage);
   }
 
@@ -110,14 +110,14 @@ int main(int argc, char** argv) {
     for (auto& run : runners)
       if (int rc = run(); rc >= 0) return rc;
   } catch (const aobox::Error& e) {
-    fmt::print(stderr, "aobox error: {}\n", e.what());
+    fmt::print(stderr, "aobox error: {}\n", aobox::printable(e.what()));
     if (e.code() == aobox::ErrorCode::usage) fmt::print(stderr, "See 'aobox --help'.\n");
     return int(e.code());
   } catch (const std::bad_alloc&) {
     fmt::print(stderr, "aobox error: out of memory\n");
     return int(aobox::ErrorCode::internal);
   } catch (const std::exception& e) {
-    fmt::print(stderr, "aobox error: {}\n", e.what());
+    fmt::print(stderr, "aobox error: {}\n", aobox::printable(e.what()));
     return int(aobox::ErrorCode::internal);
   }
   return 0;
