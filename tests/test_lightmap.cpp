@@ -23,6 +23,7 @@
 #include <stb_image.h>
 
 #include "bake/bake_job.h"
+#include "bake/lightmap_bake.h"
 #include "core/error.h"
 #include "mesh/mesh_check.h"
 #include "mesh/mesh_io.h"
@@ -562,6 +563,19 @@ TEST(Lightmap, UnwrapOfManyFoldedPartsHasNoTexelInTwoCharts) {
     EXPECT_EQ(tp.stats.overlapping_texels, 0u) << resolution;
     EXPECT_GT(double(tp.stats.covered_texels), 0.2 * resolution * resolution) << resolution;
   }
+}
+
+// The overlap warning sends the user to --unwrap only when --unwrap was not
+// used (it told an --unwrap bake to "use --unwrap").
+TEST(Lightmap, OverlapWarningNamesUnwrapOnlyWithoutIt) {
+  LightmapStats s;
+  s.texels.covered_texels = 100;
+  s.texels.overlapping_texels = 5;
+  EXPECT_NE(lightmap_warning_summary(s).find("use --unwrap"), std::string::npos);
+  s.unwrap.charts = 3;
+  const std::string unwrapped = lightmap_warning_summary(s);
+  EXPECT_EQ(unwrapped.find("--unwrap"), std::string::npos) << unwrapped;
+  EXPECT_NE(unwrapped.find("5 of 100 covered texels"), std::string::npos) << unwrapped;
 }
 
 // --- The real binary -----------------------------------------------------------

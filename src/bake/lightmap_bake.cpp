@@ -30,9 +30,13 @@ std::string lightmap_warning_summary(const LightmapStats& s) {
   if (t.overlapping_texels)
     add(
         fmt::format("{} of {} covered texels ({:.1f}%) are covered by two or more UV charts, so the lightmap is "
-                    "wrong there: re-unwrap the mesh or use --unwrap",
+                    "wrong there: {}",
                     t.overlapping_texels, t.covered_texels,
-                    100.0 * double(t.overlapping_texels) / double(std::max<size_t>(1, t.covered_texels))));
+                    100.0 * double(t.overlapping_texels) / double(std::max<size_t>(1, t.covered_texels)),
+                    // --unwrap's charts do not overlap; what still does is in the mesh itself.
+                    s.unwrap.charts > 0 ? "its polygons overlap themselves (a concave polygon of over 256 corners "
+                                          "keeps its fan, and so does one that crosses itself: split them)"
+                                        : "re-unwrap the mesh or use --unwrap"));
   if (t.corners_outside_unit)
     add(fmt::format("{} UV corners outside [0, 1] (their texels outside the image are dropped)",
                     t.corners_outside_unit));
@@ -246,11 +250,10 @@ BakeSummary run_lightmap_bake(const BakeJob& job) {
   wo.coverage = lo.coverage;
   wo.png_bits = lo.png_bits;
   wo.srgb = lo.srgb;
-  std::string method_options =
-      job.method == BakeMethod::cache
-          ? fmt::format("box-size={:g} buffer-res={} cell-rays={}", job.cache.box_size, job.cache.buffer_resolution,
-                        job.cache.buffer_cell_rays)
-          : fmt::format("rays={}", job.monte_carlo.rays);
+  std::string method_options = job.method == BakeMethod::cache
+                                   ? fmt::format("box-size={:g} buffer-res={} cell-rays={}", job.cache.box_size,
+                                                 job.cache.buffer_resolution, job.cache.buffer_cell_rays)
+                                   : fmt::format("rays={}", job.monte_carlo.rays);
   wo.attributes = {
       {"aoboxVersion", AOBOX_VERSION},
       {"aoboxInput", job.input},
