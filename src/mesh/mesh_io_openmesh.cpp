@@ -301,6 +301,15 @@ uint64_t check_readable(const std::string& path) {
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0) throw file_error(ErrorCode::io, path, "no such file");
   if (S_ISDIR(st.st_mode)) throw file_error(ErrorCode::io, path, "is a directory, not a mesh file");
+  // A FIFO, a device or a socket has no size to check a header against, and
+  // /dev/zero never ends: aobox reads files.
+  if (!S_ISREG(st.st_mode))
+    throw file_error(ErrorCode::io, path,
+                     std::string("is ") +
+                         (S_ISFIFO(st.st_mode)                         ? "a pipe (FIFO)"
+                          : S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode) ? "a device"
+                                                                       : "not a regular file") +
+                         ", not a mesh file: save the data to a file and read that");
   {
     std::ifstream probe(path, std::ios::binary);
     if (!probe) throw file_error(ErrorCode::io, path, "cannot be opened for reading");
@@ -345,7 +354,7 @@ ReadPlan prescan(const std::string& path, const std::string& suffix, uint64_t fi
                            " after the header's " + std::to_string(scan.faces) + " faces ignored");
     plan.text = std::move(scan.normalised);
   } else {
-    plan.text = obj_text_without_bom(in);
+    plan.text = obj_text_normalised(in);
     plan.from_memory = !plan.text.empty();
     std::string bad;
     if (plan.from_memory) {
@@ -430,6 +439,9 @@ Mesh read_with_plan(const std::string& path, const std::string& suffix, uint64_t
   bool ok = read_with_openmesh(path, suffix, file_bytes, plan, importer, options, reason);
   bool failed = !importer.first_problem.empty() || !ok || mesh.vertex_count() == 0 || mesh.face_count() == 0;
   if (failed && suffix == "obj") {
+    std::ifstream head(path, std::ios::binary);
+    if (std::string not_text = obj_not_text_problem(head); !not_text.empty())
+      throw file_error(ErrorCode::invalid_input, path, not_text);
     std::string bad;
     if (plan.from_memory) {
       std::istringstream text(plan.text);

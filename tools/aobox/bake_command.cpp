@@ -9,7 +9,11 @@
 #include "bake/bake_job.h"
 #include "cache/cache_option_table.h"
 #include "commands.h"
+#include "core/error.h"
+#include "ignored_options.h"
+#include "integer_range.h"
 #include "mesh/gltf_io.h"
+#include "mesh/mesh_io.h"
 #include "output/atomic_file.h"
 
 namespace aobox::cli {
@@ -73,9 +77,9 @@ void TexelCliArgs::resolve(LightmapOptions& options) const {
 void add_texel_options(CLI::App& cmd, LightmapOptions& options, TexelCliArgs& args) {
   cmd.add_option("--texels", options.texels,
                  "Lightmap of N x N texels from the mesh's UVs instead of per-vertex values")
-      ->check(CLI::Range(1, 16384));
+      ->check(IntegerRange(1, 16384));
   cmd.add_option("--supersample", options.supersample, "Lightmap: S x S samples per texel, averaged")
-      ->check(CLI::Range(1, 8))
+      ->check(IntegerRange(1, 8))
       ->capture_default_str();
   cmd.add_option("--normals", args.normals, "Lightmap: smooth (interpolated) or face normals")
       ->check(CLI::IsMember({"smooth", "face"}))
@@ -103,7 +107,7 @@ static void add_cache_option_flags(CLI::App& cmd, std::vector<std::pair<const Ca
                overrides.push_back({entry, v});
              },
              help)
-          ->check(CLI::Range(int(spec.min), int(spec.max)));
+          ->check(IntegerRange(int64_t(spec.min), uint64_t(spec.max)));
     else
       cmd.add_option_function<double>(
              spec.flag,
@@ -113,6 +117,29 @@ static void add_cache_option_flags(CLI::App& cmd, std::vector<std::pair<const Ca
              help)
           ->check(CLI::Range(spec.min, spec.max));
   }
+}
+
+// What each option is for, against the output and method chosen.
+std::vector<IgnoredWhen> bake_ignored_options(const BakeJob& job, bool subdividing) {
+  const std::string suffix = file_suffix(job.output);
+  const bool lightmap = job.lightmap.texels > 0;
+  std::vector<std::string> cache_flags = {"--quality"};
+  for (const CacheOptionSpec& spec : cache_option_table())
+    if (spec.flag) cache_flags.push_back(spec.flag);
+  return {
+      {lightmap && suffix == "png", {"--half"}, "for a PNG lightmap (it is for EXR)"},
+      {lightmap && suffix == "exr", {"--srgb", "--bits"}, "for an EXR lightmap (it is for PNG)"},
+      {lightmap, {"--ascii", "--linear-colours"}, "for a lightmap (it is for mesh outputs)"},
+      {!lightmap,
+       {"--half", "--srgb", "--bits", "--coverage", "--padding", "--supersample", "--normals", "--uv-set", "--unwrap"},
+       "without --texels (it is for lightmaps)"},
+      {!lightmap && suffix == "obj", {"--ascii"}, "for an OBJ output (OBJ is text; it is for PLY)"},
+      {lightmap && is_gltf_path(job.output), {"--half"}, "for a glTF lightmap (it embeds a PNG)"},
+      {!lightmap && is_gltf_path(job.output), {"--ascii", "--linear-colours"},
+       "for a glTF output (its COLOR_0 is linear, as glTF defines it)"},
+      {job.method != BakeMethod::cache, cache_flags, "without --method cache"},
+      {!subdividing, {"--scheme", "--boundary", "--limit", "--max-faces"}, "without --subdivide"},
+  };
 }
 
 bool want_progress(const CommonFlags& common) { return !common.quiet && ::isatty(STDERR_FILENO); }
@@ -144,11 +171,13 @@ void add_bake_command(CLI::App& app, const CommonFlags& common, Runners& runners
       ->check(CLI::IsMember({"mc", "cache"}))
       ->capture_default_str();
   cmd->add_option("--rays", args->job.monte_carlo.rays, "Rays per point for Monte Carlo")
-      ->check(CLI::Range(1u, 1u << 20))
+      ->check(IntegerRange(1, 1u << 20))
       ->capture_default_str();
-  cmd->add_option("--seed", args->job.monte_carlo.seed, "Random seed; same seed, same output")->capture_default_str();
+  cmd->add_option("--seed", args->job.monte_carlo.seed, "Random seed; same seed, same output")
+      ->check(IntegerRange(0, UINT64_MAX))
+      ->capture_default_str();
   cmd->add_option("--threads", args->job.threads, "Worker threads (0 = all cores)")
-      ->check(CLI::Range(0, 1024))
+      ->check(IntegerRange(0, 1024))
       ->capture_default_str();
   cmd->add_option("--distance", args->distance,
                   "Maximum occluder distance: world units, or a percentage of the bounding-box diagonal (5%); "
@@ -162,7 +191,7 @@ void add_bake_command(CLI::App& app, const CommonFlags& common, Runners& runners
                   "Cache: also write a mesh (.ply/.obj) coloured by where each value came from (grey traced "
                   "by the cache, blue interpolated from records, red Monte Carlo fallback, yellow no normal)");
   cmd->add_option("--subdivide", args->subdivide, "Subdivide N levels before baking (OpenSubdiv; 0 = off)")
-      ->check(CLI::Range(0, kMaxSubdivisionLevels))
+      ->check(IntegerRange(0, kMaxSubdivisionLevels))
       ->capture_default_str();
   add_subdivision_options(*cmd, args->subdivision);
   cmd->add_option("--quality", args->quality, "Cache preset: fast, default or accurate (docs/cache.md)")
@@ -192,21 +221,23 @@ void add_bake_command(CLI::App& app, const CommonFlags& common, Runners& runners
     job.lightmap.padding = parse_padding(args->padding);
     args->texel.resolve(job.lightmap);
     job.lightmap.srgb = args->srgb;
+    warn_ignored_options(*cmd, bake_ignored_options(job, args->subdivide > 0), common.quiet);
     if (want_progress(common)) job.progress = make_terminal_progress_bar();
     BakeSummary s = run_bake(job);
     if (!job.report_path.empty()) write_text_file(job.report_path, bake_report_json(job, s));
     std::string warnings = warning_summary(s.check);
-    if (!common.quiet && !warnings.empty()) fmt::print(stderr, "aobox warning: {}: {}\n", job.input, warnings);
+    if (!common.quiet && !warnings.empty())
+      fmt::print(stderr, "aobox warning: {}: {}\n", printable(job.input), printable(warnings));
     std::string lightmap_warnings = job.lightmap.texels > 0 ? lightmap_warning_summary(s.lightmap) : "";
     if (!common.quiet && !lightmap_warnings.empty())
-      fmt::print(stderr, "aobox warning: {}: {}\n", job.input, lightmap_warnings);
+      fmt::print(stderr, "aobox warning: {}: {}\n", printable(job.input), printable(lightmap_warnings));
     if (!common.quiet && job.lightmap.texels > 0 && is_gltf_path(job.input))
-      fmt::print(stderr, "aobox lightmap: {}: baked with TEXCOORD_{}{}\n", job.input, s.lightmap.uv_set,
+      fmt::print(stderr, "aobox lightmap: {}: baked with TEXCOORD_{}{}\n", printable(job.input), s.lightmap.uv_set,
                  job.lightmap.uv_set == kUvSetPreferSecond && s.lightmap.uv_set == 1
                      ? " (the file's second UV set, where lightmap UVs go; --uv-set 0 picks TEXCOORD_0)"
                      : "");
     for (const std::string& note : s.output_notes)
-      if (!common.quiet) fmt::print(stderr, "aobox: {}: {}\n", job.output, note);
+      if (!common.quiet) fmt::print(stderr, "aobox: {}: {}\n", printable(job.output), printable(note));
     if (common.verbose && job.lightmap.texels > 0) {
       const TexelStats& t = s.lightmap.texels;
       fmt::print(stderr,
