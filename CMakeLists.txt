@@ -48,8 +48,28 @@ target_link_libraries(aobox_opensubdiv INTERFACE ${OPENSUBDIV_CPU_LIBRARY})
 
 find_path(STB_INCLUDE_DIR stb_image_write.h PATH_SUFFIXES stb REQUIRED)
 
+# MPI (Debian's libopenmpi-dev): `mpirun -n N aobox bake` shares one bake
+# among N ranks (docs/scaling.md). Optional: without it the build and its
+# tests are unchanged and the MPI tests are skipped.
+find_package(MPI COMPONENTS CXX QUIET)
+if(MPI_CXX_FOUND)
+  set(AOBOX_MPI_DEFAULT ON)
+else()
+  set(AOBOX_MPI_DEFAULT OFF)
+endif()
+option(AOBOX_MPI "Build with MPI: mpirun -n N aobox bake (on by default when CMake finds MPI)" ${AOBOX_MPI_DEFAULT})
+if(AOBOX_MPI AND NOT MPI_CXX_FOUND)
+  message(FATAL_ERROR "AOBOX_MPI is on but CMake found no MPI (apt-get install libopenmpi-dev openmpi-bin)")
+endif()
+
 # --- The library ----------------------------------------------------------------
 file(GLOB_RECURSE AOBOX_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.cpp)
+# One adapter for MPI: mpi_ranks.cpp with MPI, no_mpi_ranks.cpp without.
+if(AOBOX_MPI)
+  list(FILTER AOBOX_SOURCES EXCLUDE REGEX "/distribute/no_mpi_ranks\\.cpp$")
+else()
+  list(FILTER AOBOX_SOURCES EXCLUDE REGEX "/distribute/mpi_ranks\\.cpp$")
+endif()
 add_library(aobox_core STATIC ${AOBOX_SOURCES})
 target_include_directories(aobox_core PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_include_directories(aobox_core PRIVATE ${STB_INCLUDE_DIR})
@@ -58,6 +78,9 @@ target_compile_options(aobox_core PRIVATE -Wall -Wextra)
 target_link_libraries(aobox_core
   PUBLIC TBB::tbb
   PRIVATE embree OpenMeshCore OpenEXR::OpenEXR nlohmann_json::nlohmann_json fmt::fmt aobox_opensubdiv)
+if(AOBOX_MPI)
+  target_link_libraries(aobox_core PRIVATE MPI::MPI_CXX)
+endif()
 
 # --- The CLI: a thin layer over the library ------------------------------------
 file(GLOB AOBOX_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tools/aobox/*.cpp)

@@ -44,6 +44,16 @@ aobox_test(test_lightmap OpenEXR::OpenEXR)
 target_include_directories(test_lightmap PRIVATE ${STB_INCLUDE_DIR})
 add_dependencies(test_lightmap aobox)
 
+# MPI ranks and farm shards (issue 21): the MPI cases run mpirun and are
+# skipped, with a message, when aobox is built without MPI.
+aobox_test(test_distribute nlohmann_json::nlohmann_json)
+add_dependencies(test_distribute aobox)
+if(AOBOX_MPI)
+  target_compile_definitions(test_distribute PRIVATE AOBOX_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+else()
+  target_compile_definitions(test_distribute PRIVATE AOBOX_MPIEXEC="")
+endif()
+
 # Blender's Cycles through tools/blender-bake.sh: one small vertex bake and one
 # small image bake, read back by `aobox compare`. Registered only when Blender
 # is installed; label `blender`, left out of tools/test.sh (ctest -LE blender).

@@ -11,6 +11,7 @@ packages=(
   libopenexr-dev libimath-dev       # lightmap output
   libcli11-dev nlohmann-json3-dev libfmt-dev libstb-dev   # CLI, JSON, text, PNG
   libgtest-dev libbenchmark-dev     # tests and benchmarks
+  libopenmpi-dev openmpi-bin        # MPI ranks (mpirun -n N aobox bake) and their tests
 )
 
 # --fuzz: also clang and its runtimes (libFuzzer, ASan/UBSan), which only

@@ -3,9 +3,11 @@
 #include <array>
 #include <cerrno>
 #include <cstdlib>
+#include <filesystem>
 #include <utility>
 
 #include "bake/prepare_input.h"
+#include "bake/shard_part.h"
 #include "core/error.h"
 #include "core/parallel.h"
 #include "core/timer.h"
@@ -13,13 +15,12 @@
 #include "output/atomic_file.h"
 #include "output/mesh_writer.h"
 #include "points/sample_points.h"
+#include "points/spatial_order.h"
 #include "tracing/scene.h"
 
 namespace aobox {
 
-const char* to_string(BakeMethod method) {
-  return method == BakeMethod::monte_carlo ? "mc" : "cache";
-}
+const char* to_string(BakeMethod method) { return method == BakeMethod::monte_carlo ? "mc" : "cache"; }
 
 DistanceSpec parse_distance(const std::string& text) {
   DistanceSpec spec;
@@ -33,7 +34,9 @@ DistanceSpec parse_distance(const std::string& text) {
   char* end = nullptr;
   double v = std::strtod(number.c_str(), &end);
   if (number.empty() || end != number.c_str() + number.size() || errno == ERANGE || std::isnan(v))
-    throw Error(ErrorCode::usage, "--distance '" + text + "' is not a number (world units, or a percentage of the bounding-box diagonal such as 5%)");
+    throw Error(ErrorCode::usage,
+                "--distance '" + text +
+                    "' is not a number (world units, or a percentage of the bounding-box diagonal such as 5%)");
   if (!(v > 0)) throw Error(ErrorCode::usage, "--distance must be positive, got '" + text + "'");
   spec.value = spec.fraction_of_diagonal ? v / 100.0 : v;
   return spec;
@@ -64,33 +67,119 @@ double resolve_max_distance(const BakeJob& job, BakeSummary& summary) {
   return unit_distance;
 }
 
+namespace {
+
+// Monte Carlo over this process's share of the points: a contiguous range
+// of them in spatial order (every point's value depends only on its index
+// and the seed); MPI ranks then exchange their values, a shard keeps its own.
+std::vector<float> bake_monte_carlo_share(const BakeJob& job, const TracedScene& scene, const SamplePoints& points,
+                                          const MonteCarloOptions& mc, MonteCarloStats& stats,
+                                          ShareStats& share_stats) {
+  const WorkShare& share = job.share;
+  if (share.count() == 1) return bake_monte_carlo(scene, scene.frame(), points, mc, job.progress, &stats);
+  const std::vector<uint32_t> order = spatial_order(points.position);
+  const auto [begin, end] = share.range(order.size());
+  const std::vector<uint32_t> mine(order.begin() + long(begin), order.begin() + long(end));
+  const std::vector<float> values = bake_monte_carlo(scene, scene.frame(), points, mc, job.progress, &stats, &mine);
+  std::vector<float> ordered(order.size(), 0.0f);
+  std::copy(values.begin(), values.end(), ordered.begin() + long(begin));
+  exchange_slices(share, ordered, begin, end);
+  std::vector<float> result(order.size(), 0.0f);
+  for (size_t i = 0; i < order.size(); ++i) result[order[i]] = ordered[i];
+  stats.rays_traced = sum_over_ranks(share, stats.rays_traced);
+  stats.points_without_normal = sum_over_ranks(share, stats.points_without_normal);
+  if (share.is_shard()) share_stats.owned = mine;
+  return result;
+}
+
+// The cache's share: bake_cache splits its stages (cache/ambient_cache.h);
+// a shard holds the values of its range of the points in spatial order, the
+// range the cache's final stages computed.
+void own_cache_share(const BakeJob& job, const SamplePoints& points, ShareStats& share_stats) {
+  if (!job.share.is_shard()) return;
+  const std::vector<uint32_t> order = spatial_order(points.position);
+  const auto [begin, end] = job.share.range(order.size());
+  share_stats.owned.assign(order.begin() + long(begin), order.begin() + long(end));
+}
+
+}  // namespace
+
 std::vector<float> bake_points(const BakeJob& job, const TracedScene& scene, const SamplePoints& points,
                                BakeSummary& summary, CacheInspection* inspection) {
   MonteCarloOptions mc = job.monte_carlo;
   mc.max_distance = float(resolve_max_distance(job, summary));
   if (points.size() == 0) return {};
+  if (job.merged) {
+    if (job.merged->values.size() != points.size())
+      throw file_error(ErrorCode::invalid_input, job.input,
+                       "has " + std::to_string(points.size()) + " points to bake, the parts " +
+                           std::to_string(job.merged->values.size()) + " (baked by another aobox?)");
+    return job.merged->values;
+  }
   if (job.method == BakeMethod::cache) {
     CacheOptions cache = job.cache;
     cache.seed = mc.seed;
     cache.max_distance = mc.max_distance;
     CacheStats stats;
-    std::vector<float> a = bake_cache(scene, points, cache, job.progress, &stats, inspection);
+    std::vector<float> a = bake_cache(scene, points, cache, job.progress, &stats, inspection, job.share);
+    own_cache_share(job, points, summary.share);
     summary.rays_traced = stats.rays_total();
     summary.method_stats = stats.as_map();
     summary.cache_stats = stats;
     return a;
   }
   MonteCarloStats stats;
-  std::vector<float> a = bake_monte_carlo(scene, scene.frame(), points, mc, job.progress, &stats);
+  std::vector<float> a = bake_monte_carlo_share(job, scene, points, mc, stats, summary.share);
   summary.rays_traced = stats.rays_traced;
   summary.method_stats["points_without_normal"] = double(stats.points_without_normal);
   return a;
+}
+
+bool finish_share(const BakeJob& job, size_t points, const std::vector<float>& values, BakeSummary& summary) {
+  const WorkShare& share = job.share;
+  ShareStats& s = summary.share;
+  s.ranks = share.count();
+  s.points.clear();
+  for (int r = 0; r < share.count(); ++r) {
+    const auto [begin, end] = share.range(points, r);
+    s.points.push_back(end - begin);
+  }
+  s.seconds = gather_from_ranks(share, summary.seconds.bake);
+  if (share.is_shard()) {  // a shard knows its own time only
+    s.seconds.assign(size_t(share.count()), -1.0);
+    s.seconds[size_t(share.index())] = summary.seconds.bake;
+  }
+  if (share.exchanges()) {
+    RankExchange& ranks = *share.exchange();
+    s.exchange_bytes = gather_from_ranks(share, double(ranks.bytes_sent + ranks.bytes_received));
+  }
+  if (!share.is_shard()) return !share.exchanges() || share.index() == 0;
+  ShardPart part;
+  part.share = share.index();
+  part.shares = share.count();
+  part.mesh_path = std::filesystem::absolute(job.input).lexically_normal().string();
+  part.mesh_checksum = file_checksum(job.input, &part.mesh_bytes);
+  part.options = job_options_json(job);
+  part.points = points;
+  part.indices = s.owned;
+  std::sort(part.indices.begin(), part.indices.end());
+  for (uint32_t p : part.indices) part.values.push_back(values[p]);
+  part.inside = s.inside;
+  write_shard_part(job.output, part);
+  return false;
 }
 
 // The outputs a job names, checked before anything is read: each a file of
 // its own (a report on -o overwrote the mesh), and --cache-view only where
 // there is a vertex bake to colour.
 void check_job_outputs(const BakeJob& job) {
+  if (job.share.is_shard()) {
+    if (file_suffix(job.output) != "aobox")
+      throw file_error(ErrorCode::usage, job.output,
+                       "--shard writes a part: the output must end in .aobox (aobox merge joins the parts)");
+    if (!job.cache_view_path.empty())
+      throw Error(ErrorCode::usage, "--cache-view needs the whole bake: drop it with --shard (or bake without shards)");
+  }
   if (!job.cache_view_path.empty() && job.lightmap.texels > 0)
     throw Error(ErrorCode::usage,
                 "--cache-view colours a vertex bake's mesh; with --texels there is none (drop one of them)");
@@ -105,9 +194,10 @@ void check_job_outputs(const BakeJob& job) {
 BakeSummary run_bake(const BakeJob& job) {
   check_job_outputs(job);
   if (job.lightmap.texels > 0) return run_lightmap_bake(job);
-  if (file_suffix(job.output) == "exr" || file_suffix(job.output) == "png")
+  const bool shard = job.share.is_shard();
+  if (!shard && (file_suffix(job.output) == "exr" || file_suffix(job.output) == "png"))
     throw file_error(ErrorCode::usage, job.output, "a lightmap output needs --texels N (the lightmap resolution)");
-  if (file_suffix(job.output) != "ply" && file_suffix(job.output) != "obj")
+  if (!shard && file_suffix(job.output) != "ply" && file_suffix(job.output) != "obj")
     throw file_error(ErrorCode::usage, job.output, "unknown output format (aobox writes .ply and .obj meshes)");
   ensure_not_same_file(job.input, job.output);
   ensure_writable_target(job.output);
@@ -119,7 +209,8 @@ BakeSummary run_bake(const BakeJob& job) {
     if (job.method != BakeMethod::cache)
       throw Error(ErrorCode::usage, "--cache-view shows the cache's work: it needs --method cache");
     if (file_suffix(job.cache_view_path) != "ply" && file_suffix(job.cache_view_path) != "obj")
-      throw file_error(ErrorCode::usage, job.cache_view_path, "unknown output format (aobox writes .ply and .obj meshes)");
+      throw file_error(ErrorCode::usage, job.cache_view_path,
+                       "unknown output format (aobox writes .ply and .obj meshes)");
     ensure_not_same_file(job.input, job.cache_view_path);
     ensure_writable_target(job.cache_view_path);
   }
@@ -139,7 +230,7 @@ BakeSummary run_bake(const BakeJob& job) {
   summary.seconds.build = in.seconds.build;
 
   Stopwatch clock;
-  check_mesh_fits_format(job.output, mesh);  // before the bake, not after it
+  if (!shard) check_mesh_fits_format(job.output, mesh);  // before the bake, not after it
   if (!job.cache_view_path.empty()) check_mesh_fits_format(job.cache_view_path, mesh);
 
   const MonteCarloOptions& mc = job.monte_carlo;
@@ -149,18 +240,22 @@ BakeSummary run_bake(const BakeJob& job) {
   double sum = 0;
   for (float a : accessibility) sum += a;
   summary.mean_accessibility = accessibility.empty() ? 0 : sum / double(accessibility.size());
+  if (!finish_share(job, in.points().size(), accessibility, summary)) {  // a shard, or an MPI rank but 0
+    summary.check.bounds = summary.unit.to_file(summary.check.bounds);
+    return summary;
+  }
 
   clock.restart();
   MeshWriteOptions write_options;
   write_options.ascii = job.ascii;
   write_options.linear_colours = job.linear_colours;
-  write_options.comment = std::string("aobox ") + AOBOX_VERSION + " method=" + to_string(job.method) +
-                          (job.method == BakeMethod::cache
-                               ? " box-size=" + std::to_string(job.cache.box_size) +
-                                     " buffer-res=" + std::to_string(job.cache.buffer_resolution) +
-                                     " cell-rays=" + std::to_string(job.cache.buffer_cell_rays)
-                               : " rays=" + std::to_string(mc.rays)) +
-                          " seed=" + std::to_string(mc.seed);
+  write_options.comment =
+      std::string("aobox ") + AOBOX_VERSION + " method=" + to_string(job.method) +
+      (job.method == BakeMethod::cache ? " box-size=" + std::to_string(job.cache.box_size) +
+                                             " buffer-res=" + std::to_string(job.cache.buffer_resolution) +
+                                             " cell-rays=" + std::to_string(job.cache.buffer_cell_rays)
+                                       : " rays=" + std::to_string(mc.rays)) +
+      " seed=" + std::to_string(mc.seed);
   summary.unit.restore(mesh);
   summary.check.bounds = summary.unit.to_file(summary.check.bounds);
   write_baked_mesh(job.output, mesh, normals, accessibility, write_options);
@@ -174,7 +269,8 @@ BakeSummary run_bake(const BakeJob& job) {
     MeshWriteOptions view = write_options;
     view.comment += " cache-view: grey own near field, blue shared, red fallback, yellow no normal";
     view.vertex_colours.resize(mesh.vertex_count());
-    for (size_t v = 0; v < mesh.vertex_count(); ++v) view.vertex_colours[v] = kSourceColour[inspection.point_source[v] & 3];
+    for (size_t v = 0; v < mesh.vertex_count(); ++v)
+      view.vertex_colours[v] = kSourceColour[inspection.point_source[v] & 3];
     write_baked_mesh(job.cache_view_path, mesh, normals, accessibility, view);
   }
   summary.seconds.write = clock.seconds();

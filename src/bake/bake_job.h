@@ -9,14 +9,17 @@
 #include <vector>
 
 #include "bake/lightmap_bake.h"
+#include "cache/ambient_cache.h"
 #include "core/progress.h"
+#include "distribute/work_share.h"
 #include "mesh/mesh_check.h"
 #include "mesh/unit_frame.h"
-#include "cache/ambient_cache.h"
 #include "reference/monte_carlo.h"
 #include "subdivision/subdivision.h"
 
 namespace aobox {
+
+struct MergedParts;  // bake/shard_part.h
 
 enum class BakeMethod { monte_carlo, cache };
 const char* to_string(BakeMethod method);
@@ -37,19 +40,24 @@ DistanceSpec parse_distance(const std::string& text);
 
 struct BakeJob {
   std::string input;
-  std::string output;             // .ply or .obj
-  std::string report_path;        // optional JSON report
-  std::string cache_view_path;    // --method cache: optional .ply/.obj coloured by where each value came from
+  std::string output;           // .ply or .obj
+  std::string report_path;      // optional JSON report
+  std::string cache_view_path;  // --method cache: optional .ply/.obj coloured by where each value came from
   BakeMethod method = BakeMethod::monte_carlo;
   MonteCarloOptions monte_carlo;  // rays, seed (max_distance is set from `distance`)
   CacheOptions cache;             // --method cache: preset and overrides (seed, max_distance set from the job)
   DistanceSpec distance;
-  int threads = 0;                // 0 = all hardware threads
+  int threads = 0;  // 0 = all hardware threads
   bool ascii = false;
-  bool linear_colours = false;    // mesh output: grey colours = ao itself (default: sRGB-encoded ao)
-  SubdivisionOptions subdivision; // applied right after loading; levels 0 = off
-  LightmapOptions lightmap;       // texels > 0: a lightmap bake, output .exr or .png
-  ProgressCallback progress;      // may be empty
+  bool linear_colours = false;     // mesh output: grey colours = ao itself (default: sRGB-encoded ao)
+  SubdivisionOptions subdivision;  // applied right after loading; levels 0 = off
+  LightmapOptions lightmap;        // texels > 0: a lightmap bake, output .exr or .png
+  ProgressCallback progress;       // may be empty
+  // Which part of the work this process does (distribute/work_share.h): with
+  // MPI ranks rank 0 writes the outputs; a shard writes its part to `output`.
+  WorkShare share;
+  // `aobox merge`: the values of the parts (bake/shard_part.h) instead of a bake.
+  const MergedParts* merged = nullptr;
 };
 
 struct PhaseTimes {
@@ -57,11 +65,22 @@ struct PhaseTimes {
   double total() const { return load + subdivide + build + bake + write; }
 };
 
+// How the bake was shared (the report's "ranks" and "per_rank").
+struct ShareStats {
+  int ranks = 1;                       // MPI ranks, or shards
+  std::vector<uint64_t> points;        // per rank: the points (samples) of its share
+  std::vector<double> seconds;         // per rank: its bake phase
+  std::vector<double> exchange_bytes;  // per rank: bytes it sent and received
+  // Shards: the points (samples) whose values this part holds, and for cache
+  // lightmaps the covered texels of the share found inside geometry.
+  std::vector<uint32_t> owned, inside;
+};
+
 struct BakeSummary {
   MeshCheck check;
   PhaseTimes seconds;
   uint64_t rays_traced = 0;
-  double max_distance = INFINITY;   // world units
+  double max_distance = INFINITY;  // world units
   // The frame the bake traced in (mesh/unit_frame.h); check.bounds are in it
   // during the bake and in file units in the finished summary.
   UnitFrame unit;
@@ -70,7 +89,8 @@ struct BakeSummary {
   CacheStats cache_stats;                      // --method cache: the same counters, by field
   SubdivisionStats subdivision;                // per level; empty levels when off
   double mean_accessibility = 0;
-  LightmapStats lightmap;                      // lightmap bakes only
+  LightmapStats lightmap;  // lightmap bakes only
+  ShareStats share;
 };
 
 // The job's maximum distance in the unit frame's units (what the bakers
@@ -83,6 +103,11 @@ class TracedScene;
 struct SamplePoints;
 std::vector<float> bake_points(const BakeJob& job, const TracedScene& scene, const SamplePoints& points,
                                BakeSummary& summary, CacheInspection* inspection = nullptr);
+
+// After the bake phase: the share's per-rank statistics; for a shard its
+// part file written to job.output. Returns whether this process writes the
+// job's outputs (one process, or MPI rank 0, or a merge).
+bool finish_share(const BakeJob& job, size_t points, const std::vector<float>& values, BakeSummary& summary);
 
 // Runs the whole job. Throws aobox::Error; on error no output file exists.
 BakeSummary run_bake(const BakeJob& job);

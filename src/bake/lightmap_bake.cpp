@@ -6,6 +6,7 @@
 
 #include "bake/bake_job.h"
 #include "bake/prepare_input.h"
+#include "bake/shard_part.h"
 #include "cache/texel_gather.h"
 #include "core/error.h"
 #include "core/parallel.h"
@@ -124,10 +125,24 @@ std::vector<uint8_t> inside_of_texels(const LightmapSamples& samples, const std:
   return mark_texels_inside(*samples.scene, subset, samples.inside_rays);
 }
 
+// A shard of a cache lightmap holds the samples of its range of the covered
+// texels (the range whose texels the gather's final pass computed there),
+// and those of them found inside geometry.
+void own_texel_share(const LightmapSamples& samples, const WorkShare& share, const TexelGatherStats& gather,
+                     ShareStats& share_stats) {
+  const auto [begin, end] = share.range(samples.texels.texels.size());
+  const size_t K = samples.texels.samples_per_texel();
+  for (size_t g = begin; g < end; ++g)
+    for (size_t k = 0; k < K; ++k) share_stats.owned.push_back(samples.first_sample[g] + uint32_t(k));
+  for (uint32_t g : gather.inside)
+    if (g >= begin && g < end) share_stats.inside.push_back(g);
+}
+
 }  // namespace
 
 std::vector<float> bake_lightmap_cache(LightmapSamples& samples, const CacheOptions& cache,
-                                       const ProgressCallback& progress, CacheStats* stats) {
+                                       const ProgressCallback& progress, CacheStats* stats, const WorkShare& share,
+                                       ShareStats* share_stats) {
   Stopwatch clock;
   TexelGrid grid;
   if (!samples.inside_tested)
@@ -145,10 +160,12 @@ std::vector<float> bake_lightmap_cache(LightmapSamples& samples, const CacheOpti
   options.rays = cache.direct_rays;
   options.seed = cache.seed;
   options.max_distance = cache.max_distance;
+  options.share = &share;
   TexelGatherStats gather;
   std::vector<float> values = bake_texels_adaptively(*samples.scene, grid, samples.points, options, progress, &gather);
   for (uint32_t g : gather.inside) samples.inside[g] = 1;
   samples.texels.stats.inside_texels += gather.inside.size();
+  if (share.is_shard() && share_stats) own_texel_share(samples, share, gather, *share_stats);
   if (stats) {
     *stats = {};
     stats->points = samples.points.size();
@@ -186,12 +203,13 @@ Lightmap lightmap_from_samples(const LightmapSamples& s, const std::vector<float
 
 BakeSummary run_lightmap_bake(const BakeJob& job) {
   const LightmapOptions& lo = job.lightmap;
-  if (!is_lightmap_path(job.output))
+  const bool shard = job.share.is_shard();
+  if (!shard && !is_lightmap_path(job.output))
     throw file_error(ErrorCode::usage, job.output, "--texels writes a lightmap: the output must end in .exr or .png");
   check_lightmap_options(lo);
   ensure_not_same_file(job.input, job.output);
   ensure_writable_target(job.output);
-  std::string unwrapped = lo.unwrap ? unwrapped_mesh_path(job.output) : "";
+  std::string unwrapped = lo.unwrap && !shard ? unwrapped_mesh_path(job.output) : "";
   if (!unwrapped.empty()) {
     ensure_not_same_file(job.input, unwrapped);
     ensure_writable_target(unwrapped);
@@ -220,11 +238,16 @@ BakeSummary run_lightmap_bake(const BakeJob& job) {
 
   Stopwatch clock;
   std::vector<float> accessibility;
-  if (job.method == BakeMethod::cache) {
+  if (job.merged) {
+    resolve_max_distance(job, summary);
+    accessibility = job.merged->values;
+    for (uint32_t g : job.merged->inside) samples.inside[g] = 1;
+    samples.texels.stats.inside_texels += job.merged->inside.size();
+  } else if (job.method == BakeMethod::cache) {
     CacheOptions cache = job.cache;
     cache.seed = job.monte_carlo.seed;
     cache.max_distance = float(resolve_max_distance(job, summary));
-    accessibility = bake_lightmap_cache(samples, cache, job.progress, &summary.cache_stats);
+    accessibility = bake_lightmap_cache(samples, cache, job.progress, &summary.cache_stats, job.share, &summary.share);
     summary.rays_traced = summary.cache_stats.rays_total();
     summary.method_stats = summary.cache_stats.as_map();
   } else {
@@ -233,6 +256,10 @@ BakeSummary run_lightmap_bake(const BakeJob& job) {
   if (samples.inside_tested) summary.rays_traced += uint64_t(lo.inside_rays) * samples.texels.texels.size();
   ls.texels.inside_texels = samples.texels.stats.inside_texels;
   summary.seconds.bake = clock.seconds();
+  if (!finish_share(job, samples.points.size(), accessibility, summary)) {  // a shard, or an MPI rank but 0
+    summary.check.bounds = summary.unit.to_file(summary.check.bounds);
+    return summary;
+  }
 
   clock.restart();
   Lightmap map = lightmap_from_samples(samples, accessibility, &summary.mean_accessibility);
@@ -246,11 +273,10 @@ BakeSummary run_lightmap_bake(const BakeJob& job) {
   wo.coverage = lo.coverage;
   wo.png_bits = lo.png_bits;
   wo.srgb = lo.srgb;
-  std::string method_options =
-      job.method == BakeMethod::cache
-          ? fmt::format("box-size={:g} buffer-res={} cell-rays={}", job.cache.box_size, job.cache.buffer_resolution,
-                        job.cache.buffer_cell_rays)
-          : fmt::format("rays={}", job.monte_carlo.rays);
+  std::string method_options = job.method == BakeMethod::cache
+                                   ? fmt::format("box-size={:g} buffer-res={} cell-rays={}", job.cache.box_size,
+                                                 job.cache.buffer_resolution, job.cache.buffer_cell_rays)
+                                   : fmt::format("rays={}", job.monte_carlo.rays);
   wo.attributes = {
       {"aoboxVersion", AOBOX_VERSION},
       {"aoboxInput", job.input},

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "cache/ambient_cache.h"
+#include "distribute/work_share.h"
 #include "output/lightmap.h"
 #include "points/texel_points.h"
 #include "points/unwrap.h"
@@ -67,8 +68,12 @@ struct LightmapSamples {
 // the samples. Fills the texel fields of `stats`. When the samples were
 // built with lazy_inside, marks the computed texels found inside geometry in
 // samples.inside (the interpolated ones lie between texels found outside).
+// With a share of MPI ranks, the gather's computed texels are split among
+// them; a shard's `share_stats` gets the samples and inside texels it holds.
+struct ShareStats;
 std::vector<float> bake_lightmap_cache(LightmapSamples& samples, const CacheOptions& cache,
-                                       const ProgressCallback& progress, CacheStats* stats);
+                                       const ProgressCallback& progress, CacheStats* stats,
+                                       const WorkShare& share = whole_work(), ShareStats* share_stats = nullptr);
 
 // The build phase: the traced scene, the texel samples and the inside test.
 // Sets stats.texels, stats.samples, stats.seconds_texels and stats.seconds_inside.

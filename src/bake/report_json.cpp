@@ -1,7 +1,6 @@
 // Adapter: nlohmann::json for the bake report.
-#include <nlohmann/json.hpp>
-
 #include <cstdlib>
+#include <nlohmann/json.hpp>
 
 #include "bake/bake_job.h"
 #include "cache/cache_options_json.h"
@@ -33,6 +32,20 @@ nlohmann::json subdivision_json(const SubdivisionOptions& o, const SubdivisionSt
           {"warnings", s.warnings},
           {"per_level", levels}};
 }
+// Per MPI rank (or, for a shard, per share): its share of the points, and
+// with MPI the seconds of its bake phase and the bytes it exchanged.
+nlohmann::json share_json(const BakeJob& job, const ShareStats& share) {
+  nlohmann::json ranks = nlohmann::json::array();
+  for (size_t r = 0; r < share.points.size(); ++r) {
+    nlohmann::json rank = {{"rank", r}, {"points", share.points[r]}};
+    if (r < share.seconds.size() && share.seconds[r] >= 0) rank["seconds"] = share.seconds[r];
+    if (r < share.exchange_bytes.size()) rank["exchange_bytes"] = share.exchange_bytes[r];
+    if (job.share.is_shard()) rank["this_shard"] = int(r) == job.share.index();
+    ranks.push_back(rank);
+  }
+  return ranks;
+}
+
 }  // namespace
 
 std::string bake_report_json(const BakeJob& job, const BakeSummary& s) {
@@ -74,49 +87,48 @@ std::string bake_report_json(const BakeJob& job, const BakeSummary& s) {
   // (docs/performance.md), so a report says whether they were on.
   const char* tunables = std::getenv("GLIBC_TUNABLES");
   j["glibc_tunables"] = tunables ? nlohmann::json(tunables) : nlohmann::json(nullptr);
-  j["seconds"] = {{"load", s.seconds.load},
-                  {"subdivide", s.seconds.subdivide},
-                  {"build", s.seconds.build},
-                  {"bake", s.seconds.bake},
-                  {"write", s.seconds.write},
-                  {"total", s.seconds.total()}};
+  j["seconds"] = {{"load", s.seconds.load}, {"subdivide", s.seconds.subdivide}, {"build", s.seconds.build},
+                  {"bake", s.seconds.bake}, {"write", s.seconds.write},         {"total", s.seconds.total()}};
   if (job.subdivision.levels > 0) j["subdivision"] = subdivision_json(job.subdivision, s.subdivision);
   j["mean_accessibility"] = s.mean_accessibility;
   if (job.lightmap.texels > 0) {
     const LightmapOptions& o = job.lightmap;
     const LightmapStats& l = s.lightmap;
     const TexelStats& t = l.texels;
-    j["lightmap"] = {{"texels", o.texels},
-                     {"padding", o.padding == kPaddingAll ? nlohmann::json("inf") : nlohmann::json(o.padding)},
-                     {"half", o.half},
-                     {"coverage", o.coverage},
-                     {"png_bits", o.png_bits},
-                     {"srgb", o.srgb},
-                     {"supersample", o.supersample},
-                     {"normals", to_string(o.normals)},
-                     {"uv_set", o.uv_set},
-                     {"unwrap", o.unwrap},
-                     {"unwrapped_mesh", l.unwrapped_mesh.empty() ? nlohmann::json(nullptr) : nlohmann::json(l.unwrapped_mesh)},
-                     {"unwrap_charts", l.unwrap.charts},
-                     {"covered_texels", t.covered_texels},
-                     {"centre_outside_texels", t.centre_outside_texels},
-                     {"overlapping_texels", t.overlapping_texels},
-                     {"corners_outside_unit", t.corners_outside_unit},
-                     {"triangles_without_uv", t.triangles_without_uv},
-                     {"triangles_degenerate_uv", t.triangles_degenerate_uv},
-                     {"charts", t.charts},
-                     {"seam_edges", t.seam_edges},
-                     {"seam_links", t.seam_links},
-                     {"inside_texels", t.inside_texels},
-                     {"inside_without_value", l.filled_without_value},
-                     {"padded_texels", l.padded_texels},
-                     {"samples", l.samples},
-                     {"seconds",
-                      {{"unwrap", l.seconds_unwrap},
-                       {"texels", l.seconds_texels},
-                       {"inside", l.seconds_inside},
-                       {"assemble", l.seconds_assemble}}}};
+    j["lightmap"] = {
+        {"texels", o.texels},
+        {"padding", o.padding == kPaddingAll ? nlohmann::json("inf") : nlohmann::json(o.padding)},
+        {"half", o.half},
+        {"coverage", o.coverage},
+        {"png_bits", o.png_bits},
+        {"srgb", o.srgb},
+        {"supersample", o.supersample},
+        {"normals", to_string(o.normals)},
+        {"uv_set", o.uv_set},
+        {"unwrap", o.unwrap},
+        {"unwrapped_mesh", l.unwrapped_mesh.empty() ? nlohmann::json(nullptr) : nlohmann::json(l.unwrapped_mesh)},
+        {"unwrap_charts", l.unwrap.charts},
+        {"covered_texels", t.covered_texels},
+        {"centre_outside_texels", t.centre_outside_texels},
+        {"overlapping_texels", t.overlapping_texels},
+        {"corners_outside_unit", t.corners_outside_unit},
+        {"triangles_without_uv", t.triangles_without_uv},
+        {"triangles_degenerate_uv", t.triangles_degenerate_uv},
+        {"charts", t.charts},
+        {"seam_edges", t.seam_edges},
+        {"seam_links", t.seam_links},
+        {"inside_texels", t.inside_texels},
+        {"inside_without_value", l.filled_without_value},
+        {"padded_texels", l.padded_texels},
+        {"samples", l.samples},
+        {"seconds",
+         {{"unwrap", l.seconds_unwrap},
+          {"texels", l.seconds_texels},
+          {"inside", l.seconds_inside},
+          {"assemble", l.seconds_assemble}}}};
   }
+  j["ranks"] = s.share.ranks;
+  j["per_rank"] = share_json(job, s.share);
   nlohmann::json stats = nlohmann::json::object();
   for (const auto& [key, value] : s.method_stats) stats[key] = value;
   j["method_stats"] = stats;

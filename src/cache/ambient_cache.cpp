@@ -36,9 +36,9 @@ CacheOptions cache_preset(const std::string& quality) {
 }
 
 std::vector<std::pair<const char*, double>> CacheStats::phase_seconds() const {
-  return {{"octree", seconds_octree},       {"records", seconds_records}, {"gather", seconds_gather},
-          {"near", seconds_near},           {"buffers", seconds_buffers}, {"evaluate", seconds_evaluate},
-          {"sharing", seconds_sharing},     {"smoothing", seconds_smoothing}, {"fallback", seconds_fallback},
+  return {{"octree", seconds_octree},   {"records", seconds_records},     {"gather", seconds_gather},
+          {"near", seconds_near},       {"buffers", seconds_buffers},     {"evaluate", seconds_evaluate},
+          {"sharing", seconds_sharing}, {"smoothing", seconds_smoothing}, {"fallback", seconds_fallback},
           {"texels", seconds_texels}};
 }
 
@@ -197,10 +197,10 @@ void fill_inspection(const CacheContext& ctx, const CacheState& s, CacheInspecti
   for (const Buffer& b : s.store.buffers) inspection.buffer_positions.push_back(b.position);
   inspection.point_source.assign(ctx.n, 0);
   for (size_t p = 0; p < ctx.n; ++p)
-    inspection.point_source[p] = ctx.points.normal[p] == Vec3f()  ? 3
-                                 : s.results.needs_fallback[p] ? 2
-                                 : s.sharing.shared[p]         ? 1
-                                                               : 0;
+    inspection.point_source[p] = ctx.points.normal[p] == Vec3f() ? 3
+                                 : s.results.needs_fallback[p]   ? 2
+                                 : s.sharing.shared[p]           ? 1
+                                                                 : 0;
 }
 
 // The buffer rays per point the cache would trace: every octree corner a
@@ -243,11 +243,11 @@ std::vector<float> bake_directly(const CacheContext& ctx, uint32_t rays, CacheSt
 std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoints& points,
                                        const std::vector<uint32_t>& caller_index, const CacheOptions& options,
                                        const ProgressCallback& progress, CacheStats* stats_out,
-                                       CacheInspection* inspection) {
+                                       CacheInspection* inspection, const WorkShare& share) {
   CacheStats stats;
   stats.points = points.size();
   Stopwatch clock;
-  const CacheContext ctx(scene, points, caller_index, options);
+  const CacheContext ctx(scene, points, caller_index, options, share);
   add_octree_stats(ctx.octree, stats);
   stats.predicted_buffer_rays = predict_buffer_rays(ctx);
   stats.seconds_octree = clock.seconds();
@@ -298,7 +298,8 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
 }  // namespace
 
 std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& points, const CacheOptions& options,
-                              const ProgressCallback& progress, CacheStats* stats, CacheInspection* inspection) {
+                              const ProgressCallback& progress, CacheStats* stats, CacheInspection* inspection,
+                              const WorkShare& share) {
   // Every phase walks the points in index order and reaches their mesh
   // neighbours; numbered in spatial order, consecutive points share BVH
   // nodes, boxes and buffers in the caches (points/spatial_order.h). The
@@ -331,7 +332,7 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
         sorted.neighbors[out++] = rank[points.neighbors[k]];
     }
   });
-  std::vector<float> values = bake_cache_in_order(scene, sorted, order, options, progress, stats, inspection);
+  std::vector<float> values = bake_cache_in_order(scene, sorted, order, options, progress, stats, inspection, share);
   std::vector<float> result(n);
   parallel_for(n, 4096, [&](size_t begin, size_t end) {
     for (size_t i = begin; i < end; ++i) result[order[i]] = values[i];

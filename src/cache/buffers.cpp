@@ -148,6 +148,28 @@ bool decide_inside_solid(size_t bi, size_t sampled, uint32_t back_faces, BufferS
   return true;
 }
 
+// The first hit offset of buffers [begin, end) (their offsets are
+// contiguous: bases grow with the buffer index, kNoHits aside).
+size_t first_hit_offset(const BufferStore& store, size_t begin) {
+  for (size_t b = begin; b < store.hit_base.size(); ++b)
+    if (store.hit_base[b] != BufferStore::kNoHits) return store.hit_base[b];
+  return store.hit_offset.size();
+}
+
+// MPI ranks trace the buffers [begin, end) each and exchange all that
+// tracing wrote of them: every buffer's state lives in its own slices.
+void exchange_traced_buffers(const CacheContext& ctx, size_t begin, size_t end, BufferStore& store) {
+  const WorkShare& share = ctx.share;
+  const size_t W = size_t(ctx.W), cells = size_t(ctx.cell_count);
+  exchange_slices(share, store.buffers, begin, end);
+  exchange_slices(share, store.inside_decided, begin, end);
+  exchange_slices(share, store.traced_bits, begin * W, end * W);
+  exchange_slices(share, store.open_bits, begin * W, end * W);
+  exchange_slices(share, store.open_rays, begin * cells, end * cells);
+  if (ctx.options.bounded)
+    exchange_slices(share, store.hit_offset, first_hit_offset(store, begin), first_hit_offset(store, end));
+}
+
 }  // namespace
 
 void grow_buffer_storage(const CacheContext& ctx, BufferStore& store) {
@@ -173,12 +195,16 @@ void trace_buffers(const CacheContext& ctx, const PointSelection& selected, cons
   NeededCells needed(store.size() * size_t(ctx.W));
   for (auto& w : needed) w.store(0, std::memory_order_relaxed);
   mark_needed_cells(ctx, selected, uses, near, store, needed);
-  ProgressCounter counter(progress, "buffers", store.size());
-  parallel_for(store.size(), 16, [&](size_t b, size_t e) {
+  // MPI ranks: a contiguous range of the buffers each (docs/scaling.md).
+  const auto [first, last] =
+      ctx.share.exchanges() ? ctx.share.range(store.size()) : std::make_pair(size_t(0), store.size());
+  ProgressCounter counter(progress, "buffers", last - first);
+  std::atomic<uint64_t> cells_traced{0}, rays_buffer{0}, buffers_inside{0};
+  parallel_for(last - first, 16, [&, first = first](size_t b, size_t e) {
     enable_fast_float_mode();
     BufferScratch scratch;
     uint64_t cells = 0, rays = 0, inside = 0;
-    for (size_t bi = b; bi < e; ++bi) {
+    for (size_t bi = first + b; bi < first + e; ++bi) {
       cells += make_buffer_rays(ctx, bi, needed, store, scratch);
       if (scratch.rays.empty()) continue;
       const bool test_inside = !store.inside_decided[bi];
@@ -187,11 +213,15 @@ void trace_buffers(const CacheContext& ctx, const PointSelection& selected, cons
       uint32_t back = store_buffer_results(ctx, bi, test_inside, scratch, store);
       if (test_inside) inside += decide_inside_solid(bi, sampled, back, store);
     }
-    counters.cells_traced += cells;
-    counters.rays_buffer += rays;
-    counters.buffers_inside += inside;
+    cells_traced += cells;
+    rays_buffer += rays;
+    buffers_inside += inside;
     counter.add(e - b);
   });
+  exchange_traced_buffers(ctx, first, last, store);
+  counters.cells_traced += sum_over_ranks(ctx.share, cells_traced);
+  counters.rays_buffer += sum_over_ranks(ctx.share, rays_buffer);
+  counters.buffers_inside += sum_over_ranks(ctx.share, buffers_inside);
 }
 
 }  // namespace aobox

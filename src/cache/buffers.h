@@ -8,6 +8,9 @@
 // Reads: the context, the selected points' CornerUses and NearFields.
 // Writes: BufferStore's traced state (open and traced bits, escaped rays,
 // hit offsets, inside flags); counters cells_traced, rays_buffer and buffers_inside.
+//
+// Shared (ctx.share): MPI ranks trace a contiguous range of the buffers each
+// and exchange what tracing wrote of them; every rank then holds every buffer.
 #pragma once
 
 #include "cache/cache_context.h"

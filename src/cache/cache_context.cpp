@@ -56,12 +56,14 @@ ResolvedCacheOptions resolve_cache_options(const CacheOptions& options) {
 }
 
 CacheContext::CacheContext(const TracedScene& scene_, const SamplePoints& points_,
-                           const std::vector<uint32_t>& caller_index_, const CacheOptions& options_)
+                           const std::vector<uint32_t>& caller_index_, const CacheOptions& options_,
+                           const WorkShare& share_)
     : scene(scene_),
       frame(scene_.frame()),
       points(points_),
       caller_index(caller_index_),
       n(points_.size()),
+      share(share_),
       options(resolve_cache_options(options_)),
       cells(options.clamped.buffer_resolution),
       R(cells.resolution()),

@@ -20,23 +20,23 @@ namespace aobox {
 // The cache's options with every clamp applied and every derived value
 // computed, in the units the stages use.
 struct ResolvedCacheOptions {
-  CacheOptions clamped;          // every option within its range (cache_option_table.h)
+  CacheOptions clamped;  // every option within its range (cache_option_table.h)
   uint64_t seed = 0;
-  float rho = 12.0f;             // buffer rays start rho box sizes from their corner (>= 0)
-  float max_distance = INFINITY; // D in scene units; INFINITY = unbounded
-  bool bounded = false;          // D is finite
-  float sin_horizon = 0.0f;      // near-field geometry below this elevation (a sine) is ignored
-  int cell_rays = 2;             // rays per traced buffer cell
-  uint32_t fallback_rays = 256;  // Monte Carlo rays of a point no corner serves
-  int record_rings = 2;          // first-level records: priority maxima within this many rings (0: no sharing)
-  int record_levels = 1;         // levels of records (1 without sharing)
-  int share_rings = 5;           // a point reads the records within this many rings (0: no sharing)
-  int share_min_records = 2;     // ... at least this many (>= 1)
-  float share_spread = 0.1f;     // ... agreeing within this
-  float share_cos = 0.94f;       // ... facing within this cosine of the point's normal
-  float share_turn = 0.7f;       // ... where a record's normal has turned at most this (radians)
-  float share_reach = 0.5f;      // ... within this x the record's harmonic mean distance (>= 0)
-  int smooth_rings = 2;          // the second gather's rings (0: off)
+  float rho = 12.0f;              // buffer rays start rho box sizes from their corner (>= 0)
+  float max_distance = INFINITY;  // D in scene units; INFINITY = unbounded
+  bool bounded = false;           // D is finite
+  float sin_horizon = 0.0f;       // near-field geometry below this elevation (a sine) is ignored
+  int cell_rays = 2;              // rays per traced buffer cell
+  uint32_t fallback_rays = 256;   // Monte Carlo rays of a point no corner serves
+  int record_rings = 2;           // first-level records: priority maxima within this many rings (0: no sharing)
+  int record_levels = 1;          // levels of records (1 without sharing)
+  int share_rings = 5;            // a point reads the records within this many rings (0: no sharing)
+  int share_min_records = 2;      // ... at least this many (>= 1)
+  float share_spread = 0.1f;      // ... agreeing within this
+  float share_cos = 0.94f;        // ... facing within this cosine of the point's normal
+  float share_turn = 0.7f;        // ... where a record's normal has turned at most this (radians)
+  float share_reach = 0.5f;       // ... within this x the record's harmonic mean distance (>= 0)
+  int smooth_rings = 2;           // the second gather's rings (0: off)
 };
 
 // Clamps every option to the table's range and derives what the stages use.
@@ -46,13 +46,16 @@ class CacheContext {
  public:
   // Builds the BVH and the octree (the cache's first phase).
   CacheContext(const TracedScene& scene, const SamplePoints& points, const std::vector<uint32_t>& caller_index,
-               const CacheOptions& options);
+               const CacheOptions& options, const WorkShare& share = whole_work());
 
   const TracedScene& scene;
   const SceneFrame& frame;
   const SamplePoints& points;
   const std::vector<uint32_t>& caller_index;  // the caller's index of each (spatially ordered) point
   const size_t n;                             // points
+  // The processes the bake is shared among: MPI ranks split the stages that
+  // say so and exchange their results; a shard splits the fallback only.
+  const WorkShare& share;
   const ResolvedCacheOptions options;
 
   const CubeCells cells;
@@ -61,8 +64,8 @@ class CacheContext {
   const int span;
   const TriangleBvh bvh;
   const AmbientOctree octree;
-  const float root_size;             // the octree's root edge
-  const uint32_t shallowest_leaf;    // depth of the largest box
+  const float root_size;           // the octree's root edge
+  const uint32_t shallowest_leaf;  // depth of the largest box
   // Buffer rays end here: with a maximum distance, D plus two diagonals of
   // the largest box (a point reads a corner at most a gathering box's
   // diagonal away); unbounded otherwise.

@@ -62,7 +62,7 @@ const std::vector<CacheOptionSpec> kTable = {
     {"direct_rays", "direct_rays", nullptr, 1, kMaxFallbackRays, true, 64, 256,
      "Monte Carlo rays of a lightmap's computed texel, and of every point where sharing cannot pay",
      AOBOX_CACHE_FIELD(direct_rays, uint32_t)},
-    {"direct_threshold", "direct_threshold", nullptr, 0, 1000, false, kSame, kSame,
+    {"direct_threshold", "direct_threshold", "--direct-threshold", 0, 1000, false, kSame, kSame,
      "vertex bakes: Monte Carlo at direct_rays when the predicted buffer rays per point exceed this x direct_rays",
      AOBOX_CACHE_FIELD(direct_threshold, float)},
 };

@@ -7,6 +7,19 @@
 
 namespace aobox {
 
+namespace {
+
+// A farm shard traces the fallback of its own range of the points only: no
+// later stage reads a fallback value.
+std::vector<uint32_t> points_of_shard(const CacheContext& ctx, std::vector<uint32_t> listed) {
+  const auto [begin, end] = ctx.share.range(ctx.n);
+  listed.erase(std::remove_if(listed.begin(), listed.end(), [&](uint32_t p) { return p < begin || p >= end; }),
+               listed.end());
+  return listed;
+}
+
+}  // namespace
+
 FallbackCounts bake_fallback_points(const CacheContext& ctx, uint32_t rays, PointResults& results) {
   FallbackCounts counts;
   std::vector<uint32_t> fallback;
@@ -23,14 +36,20 @@ FallbackCounts bake_fallback_points(const CacheContext& ctx, uint32_t rays, Poin
   mc.rays = rays;
   mc.seed = ctx.options.seed;
   mc.max_distance = ctx.options.max_distance;
-  parallel_for(fallback.size(), 16, [&](size_t b, size_t e) {
+  if (ctx.share.is_shard()) fallback = points_of_shard(ctx, std::move(fallback));
+  const auto [begin, end] =
+      ctx.share.exchanges() ? ctx.share.range(fallback.size()) : std::make_pair(size_t(0), fallback.size());
+  std::vector<float> values(fallback.size(), 0.0f);
+  parallel_for(end - begin, 16, [&](size_t b, size_t e) {
     enable_fast_float_mode();
-    for (size_t i = b; i < e; ++i) {
+    for (size_t i = begin + b; i < begin + e; ++i) {
       uint32_t p = fallback[i];
-      results.value[p] = monte_carlo_point(ctx.scene, ctx.frame, ctx.points.position[p], ctx.points.normal[p],
-                                           ctx.caller_index[p], mc);
+      values[i] = monte_carlo_point(ctx.scene, ctx.frame, ctx.points.position[p], ctx.points.normal[p],
+                                    ctx.caller_index[p], mc);
     }
   });
+  exchange_slices(ctx.share, values, begin, end);
+  for (size_t i = 0; i < fallback.size(); ++i) results.value[fallback[i]] = values[i];
   counts.rays = uint64_t(fallback.size()) * std::max<uint32_t>(mc.rays, 1);
   return counts;
 }

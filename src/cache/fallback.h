@@ -8,6 +8,9 @@
 //
 // Reads: the context, PointResults' needs_fallback.
 // Writes: PointResults' values of those points. Returns the rays traced.
+//
+// Shared (ctx.share): MPI ranks split the list of fallback points and
+// exchange the values; a farm shard traces those of its range of the points.
 #pragma once
 
 #include "cache/cache_context.h"

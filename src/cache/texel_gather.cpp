@@ -54,8 +54,8 @@ TexelImage make_texel_image(const TexelGrid& grid) {
 // Computes the listed texels (all their samples) with the Monte Carlo baker.
 // Leaves out of `texels` those the grid's inside test finds inside
 // geometry (marked not baked, listed in stats.inside).
-std::vector<uint32_t> drop_inside_texels(const TexelGrid& grid, const std::vector<uint32_t>& texels,
-                                         TexelImage& image, TexelGatherStats& stats) {
+std::vector<uint32_t> drop_inside_texels(const TexelGrid& grid, const std::vector<uint32_t>& texels, TexelImage& image,
+                                         TexelGatherStats& stats) {
   if (!grid.inside_test || texels.empty()) return texels;
   std::vector<uint32_t> covered(texels.size());
   for (size_t i = 0; i < texels.size(); ++i) covered[i] = uint32_t((*grid.slot)[texels[i]]);
@@ -73,9 +73,9 @@ std::vector<uint32_t> drop_inside_texels(const TexelGrid& grid, const std::vecto
   return outside;
 }
 
-void compute_texels(const TracedScene& scene, const SamplePoints& points, const TexelGrid& grid,
-                    const TexelGatherOptions& options, const std::vector<uint32_t>& requested, TexelImage& image,
-                    std::vector<float>& sample_values, TexelGatherStats& stats) {
+void compute_texels_here(const TracedScene& scene, const SamplePoints& points, const TexelGrid& grid,
+                         const TexelGatherOptions& options, const std::vector<uint32_t>& requested, TexelImage& image,
+                         std::vector<float>& sample_values, TexelGatherStats& stats) {
   const std::vector<uint32_t> texels = drop_inside_texels(grid, requested, image, stats);
   if (texels.empty()) return;
   const size_t K = grid.samples_per_texel;
@@ -99,6 +99,81 @@ void compute_texels(const TracedScene& scene, const SamplePoints& points, const 
     image.value[texels[i]] = float(sum / double(K));
     image.state[texels[i]] = kComputed;
   }
+}
+
+// A rank's slice [begin, end) of `requested`, exchanged: per texel, 1 when
+// computed (0: found inside geometry) and its samples' values.
+std::vector<float> pack_texel_slice(const std::vector<uint32_t>& requested, size_t begin, size_t end,
+                                    const TexelImage& image, const std::vector<float>& sample_values, size_t K) {
+  std::vector<float> packed(requested.size() * (K + 1), 0.0f);
+  for (size_t i = begin; i < end; ++i) {
+    const uint32_t t = requested[i];
+    packed[i * (K + 1)] = image.state[t] == kComputed ? 1.0f : 0.0f;
+    if (image.state[t] == kComputed)
+      for (size_t k = 0; k < K; ++k) packed[i * (K + 1) + 1 + k] = sample_values[image.first_sample[t] + k];
+  }
+  return packed;
+}
+
+// The texels of `requested` as compute_texels_here leaves them on one process,
+// from every rank's packed slice: the same states, values, inside list and rays.
+void unpack_texels(const TexelGrid& grid, const TexelGatherOptions& options, const std::vector<uint32_t>& requested,
+                   const std::vector<float>& packed, TexelImage& image, std::vector<float>& sample_values,
+                   TexelGatherStats& stats) {
+  const size_t K = grid.samples_per_texel;
+  uint64_t outside = 0;
+  for (size_t i = 0; i < requested.size(); ++i) {
+    const uint32_t t = requested[i];
+    if (packed[i * (K + 1)] == 0.0f) {
+      image.state[t] = kNotBaked;
+      stats.inside.push_back(uint32_t((*grid.slot)[t]));
+      continue;
+    }
+    double sum = 0;
+    for (size_t k = 0; k < K; ++k) {
+      sample_values[image.first_sample[t] + k] = packed[i * (K + 1) + 1 + k];
+      sum += packed[i * (K + 1) + 1 + k];
+    }
+    image.value[t] = float(sum / double(K));
+    image.state[t] = kComputed;
+    ++outside;
+  }
+  if (grid.inside_test && !requested.empty()) stats.rays += uint64_t(grid.inside_rays) * requested.size();
+  stats.rays += outside * K * std::max<uint32_t>(options.rays, 1);
+}
+
+// Computes the listed texels: split among MPI ranks (each texel's value
+// depends only on its samples' indices and the seed) and exchanged.
+void compute_texels(const TracedScene& scene, const SamplePoints& points, const TexelGrid& grid,
+                    const TexelGatherOptions& options, const std::vector<uint32_t>& requested, TexelImage& image,
+                    std::vector<float>& sample_values, TexelGatherStats& stats) {
+  const WorkShare& share = options.share ? *options.share : whole_work();
+  if (!share.exchanges()) {
+    compute_texels_here(scene, points, grid, options, requested, image, sample_values, stats);
+    return;
+  }
+  const auto [begin, end] = share.range(requested.size());
+  const std::vector<uint32_t> mine(requested.begin() + long(begin), requested.begin() + long(end));
+  TexelGatherStats mine_stats;
+  compute_texels_here(scene, points, grid, options, mine, image, sample_values, mine_stats);
+  const size_t K = grid.samples_per_texel;
+  std::vector<float> packed = pack_texel_slice(requested, begin, end, image, sample_values, K);
+  exchange_slices(share, packed, begin * (K + 1), end * (K + 1));
+  unpack_texels(grid, options, requested, packed, image, sample_values, stats);
+}
+
+// A shard's final pass: only the texels of its range of the covered texels.
+std::vector<uint32_t> texels_of_shard(const TexelGrid& grid, const TexelGatherOptions& options,
+                                      std::vector<uint32_t> texels) {
+  if (!options.share || !options.share->is_shard()) return texels;
+  const auto [begin, end] = options.share->range(grid.texels->size());
+  texels.erase(std::remove_if(texels.begin(), texels.end(),
+                              [&](uint32_t t) {
+                                const size_t g = size_t((*grid.slot)[t]);
+                                return g < begin || g >= end;
+                              }),
+               texels.end());
+  return texels;
 }
 
 // Whether corner texel c may be read at texel t: on one smooth patch with it.
@@ -282,8 +357,8 @@ std::vector<std::pair<int, int>> child_cells(const std::vector<std::pair<int, in
 constexpr int kMinNeighbours = 3;
 
 // The mean of t's computed mesh neighbours when they allow it, else < 0.
-float neighbour_mean(const SamplePoints& points, const TexelGatherOptions& options, const TexelImage& image,
-                     size_t t, float cos_normal) {
+float neighbour_mean(const SamplePoints& points, const TexelGatherOptions& options, const TexelImage& image, size_t t,
+                     float cos_normal) {
   const uint32_t p = image.first_sample[t];
   float lo = INFINITY, hi = -INFINITY;
   double sum = 0;
@@ -340,9 +415,11 @@ std::vector<float> bake_texels_adaptively(const TracedScene& scene, const TexelG
       if (image.state[image.index(x, y)] == kUnknown) first.push_back(uint32_t(image.index(x, y)));
   // Cells at the image's right and bottom edges end at the last column or row.
   for (int y = 0; y < image.height; y += step)
-    if (image.state[image.index(image.width - 1, y)] == kUnknown) first.push_back(uint32_t(image.index(image.width - 1, y)));
+    if (image.state[image.index(image.width - 1, y)] == kUnknown)
+      first.push_back(uint32_t(image.index(image.width - 1, y)));
   for (int x = 0; x < image.width; x += step)
-    if (image.state[image.index(x, image.height - 1)] == kUnknown) first.push_back(uint32_t(image.index(x, image.height - 1)));
+    if (image.state[image.index(x, image.height - 1)] == kUnknown)
+      first.push_back(uint32_t(image.index(x, image.height - 1)));
   std::sort(first.begin(), first.end());
   first.erase(std::unique(first.begin(), first.end()), first.end());
   ProgressCounter counter(progress, "texels", size_t(std::log2(double(step))) + 2);
@@ -365,6 +442,7 @@ std::vector<float> bake_texels_adaptively(const TracedScene& scene, const TexelG
   std::vector<uint32_t> rest;
   for (size_t t = 0; t < image.state.size(); ++t)
     if (image.state[t] == kUnknown) rest.push_back(uint32_t(t));
+  rest = texels_of_shard(grid, options, std::move(rest));
   compute_texels(scene, points, grid, options, rest, image, sample_values, stats);
   stats.computed_per_step.back() += rest.size();
   counter.add(1);

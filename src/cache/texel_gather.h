@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "core/progress.h"
+#include "distribute/work_share.h"
 #include "points/sample_points.h"
 #include "tracing/scene.h"
 
@@ -35,10 +36,14 @@ struct TexelGatherOptions {
   uint32_t rays = 128;        // Monte Carlo rays per computed sample
   uint64_t seed = 0;
   float max_distance = INFINITY;
+  // MPI ranks split every pass's computed texels and exchange them; a farm
+  // shard computes the final pass only for its range of the covered texels
+  // (the values it holds). Null: one process.
+  const WorkShare* share = nullptr;
 };
 
 struct TexelGatherStats {
-  uint64_t texels = 0;               // texels baked (covered, not inside geometry)
+  uint64_t texels = 0;  // texels baked (covered, not inside geometry)
   uint64_t texels_computed = 0;
   uint64_t texels_interpolated = 0;
   uint64_t rays = 0;

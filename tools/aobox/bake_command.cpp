@@ -1,14 +1,17 @@
+#include <fmt/core.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
-#include <fmt/core.h>
 #include <algorithm>
+#include <cstdio>
 #include <map>
 #include <memory>
 
 #include "bake/bake_job.h"
 #include "cache/cache_option_table.h"
 #include "commands.h"
+#include "core/error.h"
+#include "distribute/rank_exchange.h"
 #include "output/atomic_file.h"
 
 namespace aobox::cli {
@@ -47,11 +50,13 @@ void print_cache_stats(const CacheStats& s) {
              "{:.1f}; box tests {}\n",
              per_point(s.rays_buffer), per_point(s.rays_near), per_point(s.rays_segment), per_point(s.rays_fallback),
              s.box_tests);
+  fmt::print(
+      stderr,
+      "aobox cache: points with empty near field {:.1f}%, interpolated from records {:.1f}%, fallback points {}, "
+      "without normal {}\n",
+      percent(s.points_near_empty), percent(s.points_near_shared), s.points_fallback, s.points_without_normal);
   fmt::print(stderr,
-             "aobox cache: points with empty near field {:.1f}%, interpolated from records {:.1f}%, fallback points {}, "
-             "without normal {}\n",
-             percent(s.points_near_empty), percent(s.points_near_shared), s.points_fallback, s.points_without_normal);
-  fmt::print(stderr, "aobox cache: records {:.1f}% (first level {:.1f}%, later levels {:.1f}%), computed alone {:.1f}%\n",
+             "aobox cache: records {:.1f}% (first level {:.1f}%, later levels {:.1f}%), computed alone {:.1f}%\n",
              percent(s.points_records), percent(s.points_records - s.points_records_later),
              percent(s.points_records_later), percent(s.points_computed_alone));
   std::string phases;
@@ -89,17 +94,51 @@ static void add_cache_option_flags(CLI::App& cmd, std::vector<std::pair<const Ca
     std::string help = fmt::format("Cache: {} ({:g}..{:g}; overrides the preset)", spec.help, spec.min, spec.max);
     const CacheOptionSpec* entry = &spec;
     if (spec.integer)
-      cmd.add_option_function<int>(spec.flag, [&overrides, entry](const int& v) { overrides.push_back({entry, v}); },
-                                   help)
+      cmd.add_option_function<int>(
+             spec.flag,
+             [&overrides, entry](const int& v) {
+               overrides.push_back({entry, v});
+             },
+             help)
           ->check(CLI::Range(int(spec.min), int(spec.max)));
     else
       cmd.add_option_function<double>(
-             spec.flag, [&overrides, entry](const double& v) { overrides.push_back({entry, v}); }, help)
+             spec.flag,
+             [&overrides, entry](const double& v) {
+               overrides.push_back({entry, v});
+             },
+             help)
           ->check(CLI::Range(spec.min, spec.max));
   }
 }
 
-bool want_progress(const CommonFlags& common) { return !common.quiet && ::isatty(STDERR_FILENO); }
+bool CommonFlags::speaks() const { return !ranks || ranks->rank() == 0; }
+
+// Rank 0 alone draws the bar of an MPI job: its share's progress stands for
+// the whole bake's (the shares are equal).
+bool want_progress(const CommonFlags& common) { return !common.quiet && common.speaks() && ::isatty(STDERR_FILENO); }
+
+namespace {
+
+// "--shard i/N": share i of N (0 <= i < N).
+WorkShare parse_shard(const std::string& text) {
+  int index = -1, count = 0;
+  char slash = 0, extra = 0;
+  if (std::sscanf(text.c_str(), "%d %c %d %c", &index, &slash, &count, &extra) != 3 || slash != '/')
+    throw Error(ErrorCode::usage, "--shard '" + text + "': expected i/N, such as 0/4 (share i of N, from 0)");
+  return WorkShare::of_shard(index, count);
+}
+
+}  // namespace
+
+// The job's share: the MPI job's ranks, or --shard i/N, or the whole work.
+static WorkShare resolve_share(const CommonFlags& common, const std::string& shard) {
+  const bool ranked = common.ranks && common.ranks->size() > 1;
+  if (ranked && !shard.empty())
+    throw Error(ErrorCode::usage, "--shard divides the work between separate runs: not inside an MPI job (mpirun)");
+  if (ranked) return WorkShare::of_ranks(*common.ranks);
+  return shard.empty() ? WorkShare() : parse_shard(shard);
+}
 
 void add_bake_command(CLI::App& app, const CommonFlags& common, Runners& runners) {
   struct Args {
@@ -113,12 +152,14 @@ void add_bake_command(CLI::App& app, const CommonFlags& common, Runners& runners
     std::string padding = "16";
     TexelCliArgs texel;
     bool srgb = false;
+    std::string shard;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
       "bake", "Bake per-vertex accessibility into a PLY or OBJ mesh, or with --texels a lightmap (EXR or PNG)");
   cmd->add_option("mesh", args->job.input, "Input mesh (.obj, .ply, .off, .stl)")->required();
-  cmd->add_option("-o,--output", args->job.output, "Output mesh (.ply or .obj), or lightmap (.exr or .png) with --texels")
+  cmd->add_option("-o,--output", args->job.output,
+                  "Output mesh (.ply or .obj), or lightmap (.exr or .png) with --texels")
       ->required();
   cmd->add_option("--method", args->method, "Baker: mc (Monte Carlo reference) or cache (ambient boxes)")
       ->check(CLI::IsMember({"mc", "cache"}))
@@ -160,6 +201,9 @@ void add_bake_command(CLI::App& app, const CommonFlags& common, Runners& runners
       ->check(CLI::IsMember({8, 16}))
       ->capture_default_str();
   cmd->add_flag("--srgb", args->srgb, "Lightmap PNG: sRGB-encoded values (default linear)");
+  cmd->add_option("--shard", args->shard,
+                  "Bake share i of N (i/N, from 0) into a part file -o part_i.aobox; `aobox merge` joins the parts "
+                  "(docs/scaling.md)");
 
   runners.push_back([cmd, args, &common]() -> int {
     if (!*cmd) return -1;
@@ -172,12 +216,13 @@ void add_bake_command(CLI::App& app, const CommonFlags& common, Runners& runners
     job.lightmap.padding = parse_padding(args->padding);
     args->texel.resolve(job.lightmap);
     job.lightmap.srgb = args->srgb;
+    job.share = resolve_share(common, args->shard);
     if (want_progress(common)) job.progress = make_terminal_progress_bar();
     BakeSummary s = run_bake(job);
+    if (!common.speaks()) return 0;  // rank 0 reports for the job
     if (!job.report_path.empty()) write_text_file(job.report_path, bake_report_json(job, s));
     std::string warnings = warning_summary(s.check);
-    if (!common.quiet && !warnings.empty())
-      fmt::print(stderr, "aobox warning: {}: {}\n", job.input, warnings);
+    if (!common.quiet && !warnings.empty()) fmt::print(stderr, "aobox warning: {}: {}\n", job.input, warnings);
     std::string lightmap_warnings = job.lightmap.texels > 0 ? lightmap_warning_summary(s.lightmap) : "";
     if (!common.quiet && !lightmap_warnings.empty())
       fmt::print(stderr, "aobox warning: {}: {}\n", job.input, lightmap_warnings);
@@ -189,7 +234,8 @@ void add_bake_command(CLI::App& app, const CommonFlags& common, Runners& runners
                  job.lightmap.texels, job.lightmap.texels, t.covered_texels, t.centre_outside_texels,
                  s.lightmap.samples, t.charts, t.seam_edges, t.seam_links, t.inside_texels, s.lightmap.padded_texels);
       if (!s.lightmap.unwrapped_mesh.empty())
-        fmt::print(stderr, "aobox lightmap: --unwrap: {} charts, {:.1f}% of the square, {:.4g} world units per texel -> {}\n",
+        fmt::print(stderr,
+                   "aobox lightmap: --unwrap: {} charts, {:.1f}% of the square, {:.4g} world units per texel -> {}\n",
                    s.lightmap.unwrap.charts, 100.0 * s.lightmap.unwrap.fill, s.lightmap.unwrap.texel_world,
                    s.lightmap.unwrapped_mesh);
     }

@@ -13,13 +13,18 @@ class App;
 }
 namespace aobox {
 struct LightmapOptions;
-}
+class RankExchange;
+}  // namespace aobox
 
 namespace aobox::cli {
 
 struct CommonFlags {
   bool quiet = false;
   bool verbose = false;
+  // The MPI job's ranks when mpirun started aobox (built with MPI), else null.
+  RankExchange* ranks = nullptr;
+  // Whether this process prints: not a rank other than 0.
+  bool speaks() const;
 };
 
 using Runners = std::vector<std::function<int()>>;
@@ -30,6 +35,7 @@ void add_compare_command(CLI::App& app, const CommonFlags& common, Runners& runn
 void add_render_command(CLI::App& app, const CommonFlags& common, Runners& runners);
 void add_subdivide_command(CLI::App& app, const CommonFlags& common, Runners& runners);
 void add_sweep_command(CLI::App& app, const CommonFlags& common, Runners& runners);
+void add_merge_command(CLI::App& app, const CommonFlags& common, Runners& runners);
 
 // --scheme, --boundary, --limit and --max-faces, shared by `subdivide` and
 // `bake --subdivide` (subdivide_command.cpp).
