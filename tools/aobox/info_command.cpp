@@ -1,6 +1,5 @@
-#include <fmt/core.h>
-
 #include <CLI/CLI.hpp>
+#include <fmt/core.h>
 #include <memory>
 #include <nlohmann/json.hpp>
 
@@ -19,9 +18,7 @@ void add_info_command(CLI::App& app, const CommonFlags&, Runners& runners) {
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand("info", "Print a mesh's counts, checks, bounds, normals and UVs");
   cmd->add_option("mesh", args->input, "Input mesh (.obj, .ply, .off, .stl)")->required();
-  cmd->add_option("--format", args->format, "text or json")
-      ->check(CLI::IsMember({"text", "json"}))
-      ->capture_default_str();
+  cmd->add_option("--format", args->format, "text or json")->check(CLI::IsMember({"text", "json"}))->capture_default_str();
 
   runners.push_back([cmd, args]() -> int {
     if (!*cmd) return -1;
@@ -52,8 +49,8 @@ void add_info_command(CLI::App& app, const CommonFlags&, Runners& runners) {
     }
     fmt::print("file:                  {}\n", args->input);
     fmt::print("vertices:              {}\n", c.vertices);
-    fmt::print("faces:                 {} ({} triangles after triangulation, {} non-triangles)\n", c.faces, c.triangles,
-               c.non_triangle_faces);
+    fmt::print("faces:                 {} ({} triangles after triangulation, {} non-triangles)\n", c.faces,
+               c.triangles, c.non_triangle_faces);
     fmt::print("parts:                 {}\n", c.components);
     fmt::print("boundary edges:        {}\n", c.boundary_edges);
     fmt::print("bounds:                [{:.6g}, {:.6g}, {:.6g}] .. [{:.6g}, {:.6g}, {:.6g}] (diagonal {:.6g})\n",

@@ -56,7 +56,7 @@ void add_sweep_command(CLI::App& app, const CommonFlags& common, Runners& runner
     TexelCliArgs texel;
     std::string heatmap;
     std::string heatmap_run = "default";  // the default preset
-    double heatmap_scale = 0;             // 0 = the threshold, as `compare`
+    double heatmap_scale = 0;  // 0 = the threshold, as `compare`
   };
   auto args = std::make_shared<Args>();
   SweepOptions& o = args->options;
@@ -92,8 +92,7 @@ void add_sweep_command(CLI::App& app, const CommonFlags& common, Runners& runner
                 "Fewer runs: Monte Carlo at 8,32,128 (unless --mc-rays) and the three cache presets only");
   cmd->add_option("--cache", args->cache_specs,
                   "A cache configuration instead of the presets and variations, e.g. quality=fast,k=12,R=10,rho=3 "
-                  "(names: quality, " +
-                      cache_option_aliases() + "); repeat for more")
+                  "(names: quality, " + cache_option_aliases() + "); repeat for more")
       ->expected(1)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   cmd->add_option("--seed", o.seed, "Seed of every Monte Carlo and cache run")->capture_default_str();
@@ -135,8 +134,7 @@ void add_sweep_command(CLI::App& app, const CommonFlags& common, Runners& runner
         throw Error(ErrorCode::usage, "--heatmap draws a lightmap's error: it needs --texels N");
       if (file_suffix(args->heatmap) != "png")
         throw file_error(ErrorCode::usage, args->heatmap, "the heatmap of a lightmap sweep is written as a .png image");
-      if (!(heatmap_scale > 0))
-        throw Error(ErrorCode::usage, "--heatmap needs --heatmap-scale > 0 when --threshold is 0");
+      if (!(heatmap_scale > 0)) throw Error(ErrorCode::usage, "--heatmap needs --heatmap-scale > 0 when --threshold is 0");
       o.heatmap_run = args->heatmap_run;
     } else if (cmd->count("--heatmap-run")) {
       throw Error(ErrorCode::usage, "--heatmap-run chooses the run --heatmap draws: give --heatmap OUT.png too");
