@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "cache/stage_share.h"
 #include "core/parallel.h"
 
 namespace aobox {
@@ -107,18 +108,53 @@ void evaluate_point(const CacheContext& ctx, size_t p, const CornerUses& uses, c
                            &records.visibility[size_t(records.slot[p]) * size_t(ctx.cell_count)]);
 }
 
+// MPI ranks evaluated the listed points [begin, end) each: every rank gets
+// every listed point's value and fallback flag, and the records' visibility.
+void exchange_evaluated(const CacheContext& ctx, const StageShare& stage, Records& records, PointResults& results) {
+  const size_t count = stage.listed.size(), cells = size_t(ctx.cell_count);
+  std::vector<float> value(count);
+  std::vector<uint8_t> fallback(count);
+  std::vector<uint32_t> record_points;  // the listed records, in list order
+  size_t record_begin = 0, record_end = 0;
+  for (size_t i = 0; i < count; ++i) {
+    const uint32_t p = stage.listed[i];
+    value[i] = results.value[p];
+    fallback[i] = results.needs_fallback[p];
+    if (i == stage.begin) record_begin = record_points.size();
+    if (i == stage.end) record_end = record_points.size();
+    if (records.slot[p] != UINT32_MAX) record_points.push_back(p);
+  }
+  if (stage.end == count) record_end = record_points.size();
+  if (stage.begin == count) record_begin = record_points.size();
+  std::vector<uint8_t> visibility(record_points.size() * cells);
+  for (size_t r = record_begin; r < record_end; ++r)
+    std::copy_n(&records.visibility[size_t(records.slot[record_points[r]]) * cells], cells, &visibility[r * cells]);
+  exchange_slices(ctx.share, value, stage.begin, stage.end);
+  exchange_slices(ctx.share, fallback, stage.begin, stage.end);
+  exchange_slices(ctx.share, visibility, record_begin * cells, record_end * cells);
+  for (size_t i = 0; i < count; ++i) {
+    results.value[stage.listed[i]] = value[i];
+    results.needs_fallback[stage.listed[i]] = fallback[i];
+  }
+  for (size_t r = 0; r < record_points.size(); ++r)
+    std::copy_n(&visibility[r * cells], cells, &records.visibility[size_t(records.slot[record_points[r]]) * cells]);
+}
+
 }  // namespace
 
 void evaluate_points(const CacheContext& ctx, const PointSelection& selected, const CornerUses& uses,
                      const NearFields& near, const BufferStore& store, Records& records, PointResults& results,
                      const ProgressCallback& progress) {
+  // MPI ranks: a contiguous range of the selected points each (stage_share.h).
+  const StageShare stage = share_stage(ctx, selected);
   ProgressCounter counter(progress, "evaluate", ctx.n);
   parallel_for(ctx.n, 512, [&](size_t b, size_t e) {
     EvaluateScratch scratch;
     for (size_t p = b; p < e; ++p)
-      if (selected[p] && ctx.has_box(p)) evaluate_point(ctx, p, uses, near, store, records, results, scratch);
+      if (stage.mine[p] && ctx.has_box(p)) evaluate_point(ctx, p, uses, near, store, records, results, scratch);
     counter.add(e - b);
   });
+  if (ctx.share.exchanges()) exchange_evaluated(ctx, stage, records, results);
 }
 
 }  // namespace aobox

@@ -10,6 +10,9 @@
 // Reads: the context, the selected points' CornerUses and NearFields, BufferStore.
 // Writes: the selected points' PointResults (value, or needs_fallback when
 // no usable corner serves them) and the visibility of the records among them.
+//
+// Shared (ctx.share): MPI ranks split the selected points (stage_share.h)
+// and exchange what this stage wrote of them.
 #pragma once
 
 #include "cache/cache_context.h"

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "cache/cache_sampling.h"
+#include "cache/stage_share.h"
 #include "core/parallel.h"
 #include "tracing/ray_offset.h"
 
@@ -35,10 +36,10 @@ struct NearPoint {
 // Per block of span x span cells, the coarse pass's state.
 struct NearBlocks {
   int per_edge = 0;
-  std::vector<uint8_t> refine;          // trace the block's cells
-  std::vector<uint8_t> hit;             // its coarse sample hit
-  std::vector<int> coarse_cell;         // the cell its coarse sample fell in, or -1 (none yet)
-  std::vector<Vec3f> grazing_sample;    // its coarse sample when it fell within the grazing band, else 0
+  std::vector<uint8_t> refine;        // trace the block's cells
+  std::vector<uint8_t> hit;           // its coarse sample hit
+  std::vector<int> coarse_cell;       // the cell its coarse sample fell in, or -1 (none yet)
+  std::vector<Vec3f> grazing_sample;  // its coarse sample when it fell within the grazing band, else 0
 
   void reset(int blocks_per_edge) {
     per_edge = blocks_per_edge;
@@ -56,7 +57,7 @@ struct NearScratch {
   std::vector<Ray> rays;
   std::vector<int> ray_cell;  // the block or cell of each ray
   std::vector<uint8_t> hit;
-  std::vector<float> t_hit;   // the harmonic-distance rays' hits
+  std::vector<float> t_hit;  // the harmonic-distance rays' hits
   NearBlocks blocks;
 };
 
@@ -206,8 +207,13 @@ void trace_point_near_field(const CacheContext& ctx, size_t p, const CornerUses&
                             NearFields& near, NearScratch& scratch, NearTally& tally) {
   const Vec3f& nrm = ctx.points.normal[p];
   ctx.cells.hemisphere_mask(nrm, &near.hemisphere[near.word(p)]);
-  NearPoint pt{p, ctx.points.position[p], nrm, Vec3f(), near_radius(ctx, uses, store, p),
-               &near.hemisphere[near.word(p)], &near.blocked[near.word(p)]};
+  NearPoint pt{p,
+               ctx.points.position[p],
+               nrm,
+               Vec3f(),
+               near_radius(ctx, uses, store, p),
+               &near.hemisphere[near.word(p)],
+               &near.blocked[near.word(p)]};
   near.radius[p] = pt.r_near;
   float offset = ray_offset_distance(pt.x, ctx.frame.radius);
   ++tally.tests;
@@ -226,6 +232,37 @@ void trace_point_near_field(const CacheContext& ctx, size_t p, const CornerUses&
   tally.rays += trace_coarse_pass(ctx, pt, scratch);
   refine_around_hits(scratch.blocks);
   tally.rays += trace_fine_pass(ctx, pt, scratch);
+}
+
+// What tracing wrote of one point besides its masks, as MPI ranks exchange it.
+struct NearScalars {
+  float radius, harmonic_distance;
+  uint32_t empty;
+};
+
+// MPI ranks traced the listed points [begin, end) each: every rank gets
+// every listed point's masks, radius, harmonic distance and empty flag.
+void exchange_near_fields(const CacheContext& ctx, const StageShare& stage, NearFields& near) {
+  const size_t W = size_t(near.words), count = stage.listed.size();
+  std::vector<uint64_t> masks(count * 2 * W);
+  std::vector<NearScalars> scalars(count);
+  for (size_t i = stage.begin; i < stage.end; ++i) {
+    const size_t p = stage.listed[i];
+    std::copy_n(&near.hemisphere[near.word(p)], W, &masks[i * 2 * W]);
+    std::copy_n(&near.blocked[near.word(p)], W, &masks[i * 2 * W + W]);
+    scalars[i] = {near.radius[p], near.harmonic_distance[p], near.empty[p]};
+  }
+  exchange_slices(ctx.share, masks, stage.begin * 2 * W, stage.end * 2 * W);
+  exchange_slices(ctx.share, scalars, stage.begin, stage.end);
+  for (size_t i = 0; i < count; ++i) {
+    if (i >= stage.begin && i < stage.end) continue;  // this rank's own are in place
+    const size_t p = stage.listed[i];
+    std::copy_n(&masks[i * 2 * W], W, &near.hemisphere[near.word(p)]);
+    std::copy_n(&masks[i * 2 * W + W], W, &near.blocked[near.word(p)]);
+    near.radius[p] = scalars[i].radius;
+    near.harmonic_distance[p] = scalars[i].harmonic_distance;
+    near.empty[p] = uint8_t(scalars[i].empty);
+  }
 }
 
 }  // namespace
@@ -256,18 +293,27 @@ void trace_near_fields(const CacheContext& ctx, const PointSelection& selected, 
     if (selected[p] && near.slot[p] == UINT32_MAX) near.slot[p] = near.traced++;
   near.blocked.resize(size_t(near.traced) * size_t(near.words), 0);
   near.hemisphere.resize(size_t(near.traced) * size_t(near.words), 0);
+  // MPI ranks: a contiguous range of the selected points each (stage_share.h).
+  const StageShare stage = share_stage(ctx, selected);
+  const uint64_t rays_before = counters.rays_near, empty_before = counters.near_empty,
+                 tests_before = counters.box_tests;
   ProgressCounter counter(progress, "near field", ctx.n);
   parallel_for(ctx.n, 256, [&](size_t b, size_t e) {
     enable_fast_float_mode();
     NearScratch scratch;
     NearTally tally;
     for (size_t p = b; p < e; ++p)
-      if (selected[p]) trace_point_near_field(ctx, p, uses, store, near, scratch, tally);
+      if (stage.mine[p]) trace_point_near_field(ctx, p, uses, store, near, scratch, tally);
     counters.rays_near += tally.rays;
     counters.near_empty += tally.empty;
     counters.box_tests += tally.tests;
     counter.add(e - b);
   });
+  if (!ctx.share.exchanges()) return;
+  exchange_near_fields(ctx, stage, near);
+  add_other_ranks(ctx.share, counters.rays_near, rays_before);
+  add_other_ranks(ctx.share, counters.near_empty, empty_before);
+  add_other_ranks(ctx.share, counters.box_tests, tests_before);
 }
 
 }  // namespace aobox

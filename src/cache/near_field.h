@@ -10,6 +10,9 @@
 // Reads: the context, the selected points' CornerUses (keys only) and their buffers' positions and t_start.
 // Writes: NearFields of the selected points (slots given here); counters
 // rays_near, near_empty and box_tests.
+//
+// Shared (ctx.share): MPI ranks split the selected points (stage_share.h)
+// and exchange what this stage wrote of them.
 #pragma once
 
 #include "cache/cache_context.h"
