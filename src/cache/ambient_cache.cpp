@@ -163,8 +163,7 @@ void compute_records_and_share(const CacheContext& ctx, CacheState& s, MeshRings
     PointSelection trying(ctx.n, 0);
     if (ctx.options.share_rings > 0) {
       trying = points_trying(ctx, s);
-      NearbyRecords nearby = find_nearby_records(ctx, trying, s.records, s.results.needs_fallback, rings);
-      share_with_records(ctx, trying, nearby, s.records, s.sharing, s.counters);
+      share_trying_points(ctx, trying, s.records, s.results.needs_fallback, rings, s.sharing, s.counters);
     }
     stats.seconds_sharing += clock.seconds();
     if (ctx.options.share_rings <= 0 || level + 1 == ctx.options.record_levels) break;

@@ -5,6 +5,7 @@
 
 #include "cache/cache_sampling.h"
 #include "cache/point_rows.h"
+#include "cache/stage_share.h"
 #include "core/parallel.h"
 #include "tracing/ray_offset.h"
 
@@ -280,6 +281,48 @@ void share_with_records(const CacheContext& ctx, const PointSelection& trying, c
                         const Records& records, Sharing& sharing, CacheCounters& counters) {
   share_from_records(ctx, trying, nearby, records, sharing);
   counters.rays_near += check_with_probes(ctx, trying, sharing);
+}
+
+}  // namespace aobox
+
+namespace aobox {
+
+namespace {
+
+// What sharing wrote of one point, as MPI ranks exchange it.
+struct SharedPoint {
+  float value, open, radius;
+  uint32_t shared;
+};
+
+void exchange_sharing(const CacheContext& ctx, const StageShare& stage, Sharing& sharing) {
+  std::vector<SharedPoint> packed(stage.listed.size());
+  for (size_t i = stage.begin; i < stage.end; ++i) {
+    const uint32_t p = stage.listed[i];
+    packed[i] = {sharing.value[p], sharing.open[p], sharing.radius[p], sharing.shared[p]};
+  }
+  exchange_slices(ctx.share, packed, stage.begin, stage.end);
+  for (size_t i = 0; i < stage.listed.size(); ++i) {
+    const uint32_t p = stage.listed[i];
+    sharing.value[p] = packed[i].value;
+    sharing.open[p] = packed[i].open;
+    sharing.radius[p] = packed[i].radius;
+    sharing.shared[p] = uint8_t(packed[i].shared);
+  }
+}
+
+}  // namespace
+
+void share_trying_points(const CacheContext& ctx, const PointSelection& trying, const Records& records,
+                         const PointSelection& needs_fallback, MeshRings& rings, Sharing& sharing,
+                         CacheCounters& counters) {
+  const StageShare stage = share_stage(ctx, trying);
+  const uint64_t rays_before = counters.rays_near;
+  NearbyRecords nearby = find_nearby_records(ctx, stage.mine, records, needs_fallback, rings);
+  share_with_records(ctx, stage.mine, nearby, records, sharing, counters);
+  if (!ctx.share.exchanges()) return;
+  exchange_sharing(ctx, stage, sharing);
+  add_other_ranks(ctx.share, counters.rays_near, rays_before);
 }
 
 }  // namespace aobox

@@ -41,4 +41,12 @@ NearbyRecords find_nearby_records_from_points(const CacheContext& ctx, const Poi
 void share_with_records(const CacheContext& ctx, const PointSelection& trying, const NearbyRecords& nearby,
                         const Records& records, Sharing& sharing, CacheCounters& counters);
 
+// find_nearby_records, then share_with_records, for the points `trying`.
+// Shared (ctx.share): MPI ranks split those points (stage_share.h) and
+// exchange what sharing wrote of them; every point's result depends only on
+// the records around it.
+void share_trying_points(const CacheContext& ctx, const PointSelection& trying, const Records& records,
+                         const PointSelection& needs_fallback, MeshRings& rings, Sharing& sharing,
+                         CacheCounters& counters);
+
 }  // namespace aobox
