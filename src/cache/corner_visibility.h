@@ -6,7 +6,8 @@
 //
 // Reads: the context, NearFields (which points were found empty), the buffers' positions.
 // Writes: the weight of each hidden corner in the selected points' CornerUses
-// (set to 0); counter rays_segment.
+// (set to 0); counter rays_segment. Shared (ctx.share): MPI ranks split the
+// selected points (stage_share.h) and exchange the weights.
 #pragma once
 
 #include "cache/cache_context.h"

@@ -77,8 +77,8 @@ void weighted_visibility(const int16_t* weight, const uint8_t* visibility, int c
 bool record_seen_with(const CacheContext& ctx, const std::vector<int16_t>& weight, const Records& records,
                       uint32_t slot, float& value) {
   int64_t num = 0, den = 0;
-  weighted_visibility(weight.data(), &records.visibility[size_t(slot) * size_t(ctx.cell_count)], ctx.cell_count,
-                      num, den);
+  weighted_visibility(weight.data(), &records.visibility[size_t(slot) * size_t(ctx.cell_count)], ctx.cell_count, num,
+                      den);
   if (den <= 0) return false;
   value = float(double(num) / (254.0 * double(den)));
   return true;
@@ -105,8 +105,8 @@ RecordBlend blend_records(const CacheContext& ctx, size_t p, const NearbyRecords
     if (!(distance <= records.reach[q])) continue;
     if (!blend.weighted) {
       weight.resize(size_t(ctx.cell_count));
-      rounded_cell_weights(ctx.form_x.data(), ctx.form_y.data(), ctx.form_z.data(), points.normal[p],
-                           ctx.cell_count, weight.data());
+      rounded_cell_weights(ctx.form_x.data(), ctx.form_y.data(), ctx.form_z.data(), points.normal[p], ctx.cell_count,
+                           weight.data());
     }
     blend.weighted = true;
     float value;
