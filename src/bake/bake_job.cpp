@@ -151,7 +151,9 @@ bool finish_share(const BakeJob& job, size_t points, const std::vector<float>& v
   }
   if (share.exchanges()) {
     RankExchange& ranks = *share.exchange();
+    const double seconds = ranks.seconds;  // before the gathers below add to it
     s.exchange_bytes = gather_from_ranks(share, double(ranks.bytes_sent + ranks.bytes_received));
+    s.exchange_seconds = gather_from_ranks(share, seconds);
   }
   if (!share.is_shard()) return !share.exchanges() || share.index() == 0;
   ShardPart part;

@@ -67,10 +67,11 @@ struct PhaseTimes {
 
 // How the bake was shared (the report's "ranks" and "per_rank").
 struct ShareStats {
-  int ranks = 1;                       // MPI ranks, or shards
-  std::vector<uint64_t> points;        // per rank: the points (samples) of its share
-  std::vector<double> seconds;         // per rank: its bake phase
-  std::vector<double> exchange_bytes;  // per rank: bytes it sent and received
+  int ranks = 1;                         // MPI ranks, or shards
+  std::vector<uint64_t> points;          // per rank: the points (samples) of its share
+  std::vector<double> seconds;           // per rank: its bake phase
+  std::vector<double> exchange_bytes;    // per rank: bytes it sent and received
+  std::vector<double> exchange_seconds;  // per rank: seconds in the exchanges (transfer and waiting)
   // Shards: the points (samples) whose values this part holds, and for cache
   // lightmaps the covered texels of the share found inside geometry.
   std::vector<uint32_t> owned, inside;

@@ -40,6 +40,7 @@ nlohmann::json share_json(const BakeJob& job, const ShareStats& share) {
     nlohmann::json rank = {{"rank", r}, {"points", share.points[r]}};
     if (r < share.seconds.size() && share.seconds[r] >= 0) rank["seconds"] = share.seconds[r];
     if (r < share.exchange_bytes.size()) rank["exchange_bytes"] = share.exchange_bytes[r];
+    if (r < share.exchange_seconds.size()) rank["exchange_seconds"] = share.exchange_seconds[r];
     if (job.share.is_shard()) rank["this_shard"] = int(r) == job.share.index();
     ranks.push_back(rank);
   }

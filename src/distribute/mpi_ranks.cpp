@@ -42,6 +42,7 @@ class MpiRanks final : public RankExchange {
   int size() const override { return size_; }
 
   std::vector<std::vector<uint8_t>> all_gather(const std::vector<uint8_t>& mine) override {
+    const double start = MPI_Wtime();
     std::vector<unsigned long long> sizes(size_t(size_), 0);
     unsigned long long my_size = mine.size();
     check(MPI_Allgather(&my_size, 1, MPI_UNSIGNED_LONG_LONG, sizes.data(), 1, MPI_UNSIGNED_LONG_LONG, MPI_COMM_WORLD),
@@ -57,6 +58,7 @@ class MpiRanks final : public RankExchange {
       gather_by_broadcasts(all);
     bytes_sent += mine.size() * size_t(size_ - 1);
     bytes_received += total - mine.size();
+    seconds += MPI_Wtime() - start;
     return all;
   }
 

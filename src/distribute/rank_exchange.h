@@ -22,6 +22,8 @@ class RankExchange {
   [[noreturn]] virtual void abort(int exit_code) = 0;
 
   uint64_t bytes_sent = 0, bytes_received = 0;
+  // Wall time inside all_gather: the transfer and the wait for the slowest rank.
+  double seconds = 0;
 };
 
 // Whether this aobox was built with MPI (AOBOX_MPI).
