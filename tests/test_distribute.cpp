@@ -129,6 +129,16 @@ TEST_F(Distribute, MpiFailingRanksStopTheJobWithTheirRankAndNoOutput) {
   EXPECT_FALSE(aobox::test::file_exists(out));
 }
 
+TEST_F(Distribute, MpiRunsOnlyTheBake) {
+  SKIP_WITHOUT_MPI();
+  CliRun m = mpi(2, "info " + bunny);
+  EXPECT_NE(m.exit_code, 0);
+  EXPECT_NE(m.err.find("only `aobox bake` runs under mpirun"), std::string::npos) << m.err;
+  CliRun s = mpi(2, "bake " + bunny + " --shard 0/2 -q -o " + dir + "/p.aobox");
+  EXPECT_NE(s.exit_code, 0);
+  EXPECT_NE(s.err.find("--shard divides the work between separate runs"), std::string::npos) << s.err;
+}
+
 TEST_F(Distribute, ShardsMergeToTheBytesOfOneProcess) {
   expect_shards_match(bunny + " --rays 16", "mc.ply", 3);
   expect_shards_match(bunny + " --method cache --direct-threshold 0", "cache.ply", 3);

@@ -72,6 +72,10 @@ int main(int argc, char** argv) {
   }
 
   try {
+    // Only a bake shares its work among ranks; any other command would run
+    // once per rank, each writing the same files.
+    if (common.ranks && common.ranks->size() > 1 && !app.got_subcommand("bake"))
+      throw aobox::Error(aobox::ErrorCode::usage, "only `aobox bake` runs under mpirun (N ranks, one bake)");
     for (auto& run : runners)
       if (int rc = run(); rc >= 0) return rc;
   } catch (const aobox::Error& e) {
