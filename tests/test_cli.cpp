@@ -303,7 +303,7 @@ TEST_F(Cli, UsageErrorsNameTheWordThatIsWrong) {
       {"bake " + in + " -o " + out + " --seed 99999999999999999999", "--seed: 99999999999999999999 is not in range"},
       {"bake " + in + " -o " + out + " --seed 18446744073709551616", "is not in range"},
       {"sweep " + in + " -o " + dir + "/s --seed -1", "--seed: -1 is not in range"},
-      {"frobnicate " + in, "unknown command 'frobnicate' (commands: bake, info, compare, render, subdivide, sweep)"},
+      {"frobnicate " + in, "unknown command 'frobnicate' (commands: bake, info, compare, render, subdivide, sweep, merge)"},
       {"bake --rayz 3 " + in, "unknown option '--rayz' for 'bake'"},
       {"bake " + in + " -o " + out + " --rays=8 --texel=8", "unknown option '--texel' for 'bake'"},
   };

@@ -13,6 +13,7 @@ packages=(
   libtinygltf-dev                   # glTF 2.0 in and out (src/mesh/mesh_io_gltf.cpp)
   gltfpack assimp-testmodels        # tests: a second glTF reader, and sample glTF models
   libgtest-dev libbenchmark-dev     # tests and benchmarks
+  libopenmpi-dev openmpi-bin        # MPI ranks (mpirun -n N aobox bake) and their tests
 )
 
 # --fuzz: also clang and its runtimes (libFuzzer, ASan/UBSan), which only

@@ -11,12 +11,15 @@
 #include "bake/lightmap_bake.h"
 #include "cache/ambient_cache.h"
 #include "core/progress.h"
+#include "distribute/work_share.h"
 #include "mesh/mesh_check.h"
 #include "mesh/unit_frame.h"
 #include "reference/monte_carlo.h"
 #include "subdivision/subdivision.h"
 
 namespace aobox {
+
+struct MergedParts;  // bake/shard_part.h
 
 enum class BakeMethod { monte_carlo, cache };
 const char* to_string(BakeMethod method);
@@ -50,11 +53,28 @@ struct BakeJob {
   SubdivisionOptions subdivision;  // applied right after loading; levels 0 = off
   LightmapOptions lightmap;        // texels > 0: a lightmap bake, output .exr or .png
   ProgressCallback progress;       // may be empty
+  // Which part of the work this process does (distribute/work_share.h): with
+  // MPI ranks rank 0 writes the outputs; a shard writes its part to `output`.
+  WorkShare share;
+  // `aobox merge`: the values of the parts (bake/shard_part.h) instead of a bake.
+  const MergedParts* merged = nullptr;
 };
 
 struct PhaseTimes {
   double load = 0, subdivide = 0, build = 0, bake = 0, write = 0;
   double total() const { return load + subdivide + build + bake + write; }
+};
+
+// How the bake was shared (the report's "ranks" and "per_rank").
+struct ShareStats {
+  int ranks = 1;                         // MPI ranks, or shards
+  std::vector<uint64_t> points;          // per rank: the points (samples) of its share
+  std::vector<double> seconds;           // per rank: its bake phase
+  std::vector<double> exchange_bytes;    // per rank: bytes it sent and received
+  std::vector<double> exchange_seconds;  // per rank: seconds in the exchanges (transfer and waiting)
+  // Shards: the points (samples) whose values this part holds, and for cache
+  // lightmaps the covered texels of the share found inside geometry.
+  std::vector<uint32_t> owned, inside;
 };
 
 struct BakeSummary {
@@ -72,6 +92,7 @@ struct BakeSummary {
   double mean_accessibility = 0;
   LightmapStats lightmap;                 // lightmap bakes only
   std::vector<std::string> output_notes;  // what a glTF writer chose, one sentence each, for the log
+  ShareStats share;
 };
 
 // Throws aobox::Error (usage) unless a glTF output (.gltf, .glb) can write
@@ -89,6 +110,11 @@ class TracedScene;
 struct SamplePoints;
 std::vector<float> bake_points(const BakeJob& job, const TracedScene& scene, const SamplePoints& points,
                                BakeSummary& summary, CacheInspection* inspection = nullptr);
+
+// After the bake phase: the share's per-rank statistics; for a shard its
+// part file written to job.output. Returns whether this process writes the
+// job's outputs (one process, or MPI rank 0, or a merge).
+bool finish_share(const BakeJob& job, size_t points, const std::vector<float>& values, BakeSummary& summary);
 
 // Runs the whole job. Throws aobox::Error; on error no output file exists.
 BakeSummary run_bake(const BakeJob& job);

@@ -32,6 +32,21 @@ nlohmann::json subdivision_json(const SubdivisionOptions& o, const SubdivisionSt
           {"warnings", s.warnings},
           {"per_level", levels}};
 }
+// Per MPI rank (or, for a shard, per share): its share of the points, and
+// with MPI the seconds of its bake phase and the bytes it exchanged.
+nlohmann::json share_json(const BakeJob& job, const ShareStats& share) {
+  nlohmann::json ranks = nlohmann::json::array();
+  for (size_t r = 0; r < share.points.size(); ++r) {
+    nlohmann::json rank = {{"rank", r}, {"points", share.points[r]}};
+    if (r < share.seconds.size() && share.seconds[r] >= 0) rank["seconds"] = share.seconds[r];
+    if (r < share.exchange_bytes.size()) rank["exchange_bytes"] = share.exchange_bytes[r];
+    if (r < share.exchange_seconds.size()) rank["exchange_seconds"] = share.exchange_seconds[r];
+    if (job.share.is_shard()) rank["this_shard"] = int(r) == job.share.index();
+    ranks.push_back(rank);
+  }
+  return ranks;
+}
+
 }  // namespace
 
 std::string bake_report_json(const BakeJob& job, const BakeSummary& s) {
@@ -113,6 +128,8 @@ std::string bake_report_json(const BakeJob& job, const BakeSummary& s) {
           {"inside", l.seconds_inside},
           {"assemble", l.seconds_assemble}}}};
   }
+  j["ranks"] = s.share.ranks;
+  j["per_rank"] = share_json(job, s.share);
   nlohmann::json stats = nlohmann::json::object();
   for (const auto& [key, value] : s.method_stats) stats[key] = value;
   j["method_stats"] = stats;

@@ -165,8 +165,7 @@ void compute_records_and_share(const CacheContext& ctx, CacheState& s, MeshRings
     PointSelection trying(ctx.n, 0);
     if (ctx.options.share_rings > 0) {
       trying = points_trying(ctx, s);
-      NearbyRecords nearby = find_nearby_records(ctx, trying, s.records, s.results.needs_fallback, rings);
-      share_with_records(ctx, trying, nearby, s.records, s.sharing, s.counters);
+      share_trying_points(ctx, trying, s.records, s.results.needs_fallback, rings, s.sharing, s.counters);
     }
     stats.seconds_sharing += clock.seconds();
     if (ctx.options.share_rings <= 0 || level + 1 == ctx.options.record_levels) break;
@@ -260,11 +259,11 @@ std::vector<float> bake_directly(const CacheContext& ctx, uint32_t rays, CacheSt
 std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoints& points,
                                        const std::vector<uint32_t>& caller_index, const CacheOptions& options,
                                        const ProgressCallback& progress, CacheStats* stats_out,
-                                       CacheInspection* inspection) {
+                                       CacheInspection* inspection, const WorkShare& share) {
   CacheStats stats;
   stats.points = points.size();
   Stopwatch clock;
-  const CacheContext ctx(scene, points, caller_index, options);
+  const CacheContext ctx(scene, points, caller_index, options, share);
   add_octree_stats(ctx.octree, stats);
   stats.predicted_buffer_rays = predict_buffer_rays(ctx.octree, ctx.cell_count, ctx.options.cell_rays, ctx.n);
   stats.seconds_octree = clock.seconds();
@@ -319,8 +318,8 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
 // bound of the full one (bunny00 and the human decide here). Returns false,
 // having changed nothing, otherwise.
 bool bake_directly_before_building(const TracedScene& scene, const SamplePoints& points, const CacheOptions& options,
-                                   const ProgressCallback& progress, std::vector<float>& values, CacheStats& stats,
-                                   CacheInspection* inspection) {
+                                   const WorkShare& share, const ProgressCallback& progress, std::vector<float>& values,
+                                   CacheStats& stats, CacheInspection* inspection) {
   Stopwatch clock;
   const CacheOptions clamped = clamp_cache_options(options);
   if (clamped.direct_threshold <= 0) return false;
@@ -337,7 +336,7 @@ bool bake_directly_before_building(const TracedScene& scene, const SamplePoints&
   mc.seed = clamped.seed;
   mc.max_distance = clamped.max_distance > 0 ? clamped.max_distance : INFINITY;
   MonteCarloStats mc_stats;
-  values = bake_monte_carlo(scene, scene.frame(), points, mc, progress, &mc_stats);
+  values = bake_monte_carlo_share(scene, scene.frame(), points, mc, share, progress, &mc_stats);
   stats.points_direct = points.size();
   stats.points_without_normal = mc_stats.points_without_normal;
   stats.rays_direct = mc_stats.rays_traced;
@@ -349,14 +348,15 @@ bool bake_directly_before_building(const TracedScene& scene, const SamplePoints&
 }  // namespace
 
 std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& points, const CacheOptions& options,
-                              const ProgressCallback& progress, CacheStats* stats, CacheInspection* inspection) {
+                              const ProgressCallback& progress, CacheStats* stats, CacheInspection* inspection,
+                              const WorkShare& share) {
   // Every phase walks the points in index order and reaches their mesh
   // neighbours; numbered in spatial order, consecutive points share BVH
   // nodes, boxes and buffers in the caches (points/spatial_order.h). The
   // points are renumbered here and the results put back in the caller's order.
   CacheStats early;
   std::vector<float> direct;
-  if (bake_directly_before_building(scene, points, options, progress, direct, early, inspection)) {
+  if (bake_directly_before_building(scene, points, options, share, progress, direct, early, inspection)) {
     if (stats) *stats = early;
     return direct;
   }
@@ -388,7 +388,7 @@ std::vector<float> bake_cache(const TracedScene& scene, const SamplePoints& poin
         sorted.neighbors[out++] = rank[points.neighbors[k]];
     }
   });
-  std::vector<float> values = bake_cache_in_order(scene, sorted, order, options, progress, stats, inspection);
+  std::vector<float> values = bake_cache_in_order(scene, sorted, order, options, progress, stats, inspection, share);
   std::vector<float> result(n);
   parallel_for(n, 4096, [&](size_t begin, size_t end) {
     for (size_t i = begin; i < end; ++i) result[order[i]] = values[i];

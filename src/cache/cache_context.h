@@ -49,13 +49,16 @@ class CacheContext {
  public:
   // Builds the BVH and the octree (the cache's first phase).
   CacheContext(const TracedScene& scene, const SamplePoints& points, const std::vector<uint32_t>& caller_index,
-               const CacheOptions& options);
+               const CacheOptions& options, const WorkShare& share = whole_work());
 
   const TracedScene& scene;
   const SceneFrame& frame;
   const SamplePoints& points;
   const std::vector<uint32_t>& caller_index;  // the caller's index of each (spatially ordered) point
   const size_t n;                             // points
+  // The processes the bake is shared among: MPI ranks split the stages that
+  // say so and exchange their results; a shard splits the fallback only.
+  const WorkShare& share;
   const ResolvedCacheOptions options;
 
   const CubeCells cells;

@@ -5,6 +5,7 @@
 
 #include "cache/cache_sampling.h"
 #include "cache/point_rows.h"
+#include "cache/stage_share.h"
 #include "core/parallel.h"
 #include "tracing/ray_offset.h"
 
@@ -76,8 +77,8 @@ void weighted_visibility(const int16_t* weight, const uint8_t* visibility, int c
 bool record_seen_with(const CacheContext& ctx, const std::vector<int16_t>& weight, const Records& records,
                       uint32_t slot, float& value) {
   int64_t num = 0, den = 0;
-  weighted_visibility(weight.data(), &records.visibility[size_t(slot) * size_t(ctx.cell_count)], ctx.cell_count,
-                      num, den);
+  weighted_visibility(weight.data(), &records.visibility[size_t(slot) * size_t(ctx.cell_count)], ctx.cell_count, num,
+                      den);
   if (den <= 0) return false;
   value = float(double(num) / (254.0 * double(den)));
   return true;
@@ -104,8 +105,8 @@ RecordBlend blend_records(const CacheContext& ctx, size_t p, const NearbyRecords
     if (!(distance <= records.reach[q])) continue;
     if (!blend.weighted) {
       weight.resize(size_t(ctx.cell_count));
-      rounded_cell_weights(ctx.form_x.data(), ctx.form_y.data(), ctx.form_z.data(), points.normal[p],
-                           ctx.cell_count, weight.data());
+      rounded_cell_weights(ctx.form_x.data(), ctx.form_y.data(), ctx.form_z.data(), points.normal[p], ctx.cell_count,
+                           weight.data());
     }
     blend.weighted = true;
     float value;
@@ -280,6 +281,48 @@ void share_with_records(const CacheContext& ctx, const PointSelection& trying, c
                         const Records& records, Sharing& sharing, CacheCounters& counters) {
   share_from_records(ctx, trying, nearby, records, sharing);
   counters.rays_near += check_with_probes(ctx, trying, sharing);
+}
+
+}  // namespace aobox
+
+namespace aobox {
+
+namespace {
+
+// What sharing wrote of one point, as MPI ranks exchange it.
+struct SharedPoint {
+  float value, open, radius;
+  uint32_t shared;
+};
+
+void exchange_sharing(const CacheContext& ctx, const StageShare& stage, Sharing& sharing) {
+  std::vector<SharedPoint> packed(stage.listed.size());
+  for (size_t i = stage.begin; i < stage.end; ++i) {
+    const uint32_t p = stage.listed[i];
+    packed[i] = {sharing.value[p], sharing.open[p], sharing.radius[p], sharing.shared[p]};
+  }
+  exchange_slices(ctx.share, packed, stage.begin, stage.end);
+  for (size_t i = 0; i < stage.listed.size(); ++i) {
+    const uint32_t p = stage.listed[i];
+    sharing.value[p] = packed[i].value;
+    sharing.open[p] = packed[i].open;
+    sharing.radius[p] = packed[i].radius;
+    sharing.shared[p] = uint8_t(packed[i].shared);
+  }
+}
+
+}  // namespace
+
+void share_trying_points(const CacheContext& ctx, const PointSelection& trying, const Records& records,
+                         const PointSelection& needs_fallback, MeshRings& rings, Sharing& sharing,
+                         CacheCounters& counters) {
+  const StageShare stage = share_stage(ctx, trying);
+  const uint64_t rays_before = counters.rays_near;
+  NearbyRecords nearby = find_nearby_records(ctx, stage.mine, records, needs_fallback, rings);
+  share_with_records(ctx, stage.mine, nearby, records, sharing, counters);
+  if (!ctx.share.exchanges()) return;
+  exchange_sharing(ctx, stage, sharing);
+  add_other_ranks(ctx.share, counters.rays_near, rays_before);
 }
 
 }  // namespace aobox

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/progress.h"
+#include "distribute/work_share.h"
 #include "points/sample_points.h"
 #include "tracing/ray_query.h"
 #include "tracing/scene.h"
@@ -19,9 +20,9 @@
 namespace aobox {
 
 struct MonteCarloOptions {
-  uint32_t rays = 256;              // K per point; error ~ sqrt(A(1-A)/K) or better
-  uint64_t seed = 0;                // with the point index, fixes every direction
-  float max_distance = INFINITY;    // D in scene units; +inf = unbounded
+  uint32_t rays = 256;            // K per point; error ~ sqrt(A(1-A)/K) or better
+  uint64_t seed = 0;              // with the point index, fixes every direction
+  float max_distance = INFINITY;  // D in scene units; +inf = unbounded
 };
 
 struct MonteCarloStats {
@@ -39,5 +40,16 @@ float monte_carlo_point(const RayQuery& scene, const SceneFrame& frame, const Ve
 std::vector<float> bake_monte_carlo(const RayQuery& scene, const SceneFrame& frame, const SamplePoints& points,
                                     const MonteCarloOptions& options, const ProgressCallback& progress = {},
                                     MonteCarloStats* stats = nullptr, const std::vector<uint32_t>* subset = nullptr);
+
+// Monte Carlo over this process's share of the points
+// (distribute/work_share.h): a contiguous range of them in spatial order
+// (every point's value depends only on its index and the seed). MPI ranks
+// then exchange their values, so all hold every value; a farm shard holds
+// only its own (the others 0), listed in `owned` when given. The stats' ray
+// and point counts are summed over the ranks.
+std::vector<float> bake_monte_carlo_share(const RayQuery& scene, const SceneFrame& frame, const SamplePoints& points,
+                                          const MonteCarloOptions& options, const WorkShare& share,
+                                          const ProgressCallback& progress, MonteCarloStats* stats,
+                                          std::vector<uint32_t>* owned = nullptr);
 
 }  // namespace aobox

@@ -3,6 +3,7 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <cstdio>
 #include <map>
 #include <memory>
 
@@ -10,6 +11,7 @@
 #include "cache/cache_option_table.h"
 #include "commands.h"
 #include "core/error.h"
+#include "distribute/rank_exchange.h"
 #include "ignored_options.h"
 #include "integer_range.h"
 #include "mesh/gltf_io.h"
@@ -142,7 +144,33 @@ std::vector<IgnoredWhen> bake_ignored_options(const BakeJob& job, bool subdividi
   };
 }
 
-bool want_progress(const CommonFlags& common) { return !common.quiet && ::isatty(STDERR_FILENO); }
+bool CommonFlags::speaks() const { return !ranks || ranks->rank() == 0; }
+
+// Rank 0 alone draws the bar of an MPI job: its share's progress stands for
+// the whole bake's (the shares are equal).
+bool want_progress(const CommonFlags& common) { return !common.quiet && common.speaks() && ::isatty(STDERR_FILENO); }
+
+namespace {
+
+// "--shard i/N": share i of N (0 <= i < N).
+WorkShare parse_shard(const std::string& text) {
+  int index = -1, count = 0;
+  char slash = 0, extra = 0;
+  if (std::sscanf(text.c_str(), "%d %c %d %c", &index, &slash, &count, &extra) != 3 || slash != '/')
+    throw Error(ErrorCode::usage, "--shard '" + text + "': expected i/N, such as 0/4 (share i of N, from 0)");
+  return WorkShare::of_shard(index, count);
+}
+
+}  // namespace
+
+// The job's share: the MPI job's ranks, or --shard i/N, or the whole work.
+static WorkShare resolve_share(const CommonFlags& common, const std::string& shard) {
+  const bool ranked = common.ranks && common.ranks->size() > 1;
+  if (ranked && !shard.empty())
+    throw Error(ErrorCode::usage, "--shard divides the work between separate runs: not inside an MPI job (mpirun)");
+  if (ranked) return WorkShare::of_ranks(*common.ranks);
+  return shard.empty() ? WorkShare() : parse_shard(shard);
+}
 
 void add_bake_command(CLI::App& app, const CommonFlags& common, Runners& runners) {
   struct Args {
@@ -156,6 +184,7 @@ void add_bake_command(CLI::App& app, const CommonFlags& common, Runners& runners
     std::string padding = "16";
     TexelCliArgs texel;
     bool srgb = false;
+    std::string shard;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
@@ -209,6 +238,9 @@ void add_bake_command(CLI::App& app, const CommonFlags& common, Runners& runners
       ->check(CLI::IsMember({8, 16}))
       ->capture_default_str();
   cmd->add_flag("--srgb", args->srgb, "Lightmap PNG: sRGB-encoded values (default linear)");
+  cmd->add_option("--shard", args->shard,
+                  "Bake share i of N (i/N, from 0) into a part file -o part_i.aobox; `aobox merge` joins the parts "
+                  "(docs/scaling.md)");
 
   runners.push_back([cmd, args, &common]() -> int {
     if (!*cmd) return -1;
@@ -221,9 +253,11 @@ void add_bake_command(CLI::App& app, const CommonFlags& common, Runners& runners
     job.lightmap.padding = parse_padding(args->padding);
     args->texel.resolve(job.lightmap);
     job.lightmap.srgb = args->srgb;
-    warn_ignored_options(*cmd, bake_ignored_options(job, args->subdivide > 0), common.quiet);
+    warn_ignored_options(*cmd, bake_ignored_options(job, args->subdivide > 0), common.quiet || !common.speaks());
+    job.share = resolve_share(common, args->shard);
     if (want_progress(common)) job.progress = make_terminal_progress_bar();
     BakeSummary s = run_bake(job);
+    if (!common.speaks()) return 0;  // rank 0 reports for the job
     if (!job.report_path.empty()) write_text_file(job.report_path, bake_report_json(job, s));
     std::string warnings = warning_summary(s.check);
     if (!common.quiet && !warnings.empty())
