@@ -247,6 +247,25 @@ TEST(Lightmap, SupersampleAndFaceNormals) {
   }
 }
 
+namespace {
+
+// Bakes `job`'s lightmap with the cache's default preset into dir/cache.exr
+// and with Monte Carlo at `mc_rays` into dir/mc.exr; returns the cache's summary.
+BakeSummary bake_cache_and_monte_carlo(BakeJob job, const std::string& dir, uint32_t mc_rays) {
+  job.lightmap.padding = 0;
+  job.method = BakeMethod::cache;
+  job.cache = cache_preset("default");
+  job.output = dir + "/cache.exr";
+  BakeSummary cache = run_bake(job);
+  job.method = BakeMethod::monte_carlo;
+  job.monte_carlo.rays = mc_rays;
+  job.output = dir + "/mc.exr";
+  run_bake(job);
+  return cache;
+}
+
+}  // namespace
+
 // The cache's texel gather (cache/texel_gather.h): a large flat chart with a
 // box just above it, whose shadow is a smooth gradient within D, is mostly
 // interpolated, and within 0.02 RMSE of a 1024-ray Monte Carlo bake.
@@ -258,15 +277,7 @@ TEST(Lightmap, CacheInterpolatesMostOfALargeFlatChart) {
   job.input = write_uv_mesh(dir, "mesh.obj", m);
   job.distance.value = 0.5;
   job.lightmap.texels = R;
-  job.lightmap.padding = 0;
-  job.method = BakeMethod::cache;
-  job.cache = cache_preset("default");
-  job.output = dir + "/cache.exr";
-  BakeSummary cache = run_bake(job);
-  job.method = BakeMethod::monte_carlo;
-  job.monte_carlo.rays = 1024;
-  job.output = dir + "/mc.exr";
-  run_bake(job);
+  BakeSummary cache = bake_cache_and_monte_carlo(job, dir, 1024);
   const CacheStats& s = cache.cache_stats;
   const double texels = double(s.texels_computed + s.texels_interpolated);
   ASSERT_GT(texels, 0.9 * R * R);
@@ -295,15 +306,7 @@ TEST(Lightmap, ProbedBorderTexelsStayWithinTheirProbe) {
   job.distance.fraction_of_diagonal = true;
   job.distance.value = 0.1;
   job.lightmap.texels = 512;
-  job.lightmap.padding = 0;
-  job.method = BakeMethod::cache;
-  job.cache = cache_preset("default");
-  job.output = dir + "/cache.exr";
-  BakeSummary cache = run_bake(job);
-  job.method = BakeMethod::monte_carlo;
-  job.monte_carlo.rays = 256;
-  job.output = dir + "/mc.exr";
-  run_bake(job);
+  BakeSummary cache = bake_cache_and_monte_carlo(job, dir, 256);
   const CacheStats& s = cache.cache_stats;
   EXPECT_GT(s.texels_probed, 1000u);
   Lightmap a = read_lightmap_exr(dir + "/cache.exr").map, b = read_lightmap_exr(dir + "/mc.exr").map;

@@ -32,7 +32,26 @@ meshes=(
   "armadillo|meshes/armadillo.ply|"
   "human|../shared/meshes/human.obj|"
   "armadillo-sub3|meshes/armadillo.ply|--subdivide 3 --mc-rays 32,64,128,256,512,1024"
+  # Lightmaps (issue 16): the cellar's own UVs (a chart per triangle), the
+  # human and the FZK house laid out by --unwrap. The house is assimp-testmodels'
+  # IFC exported to OBJ by assimp-utils (made once, below).
+  "cellar-lightmap|meshes/cellar.obj|--texels 1024 --distance 10% --mc-rays 16,32,64,128,256 --cache quality=fast --cache quality=default --cache quality=accurate"
+  "human-lightmap|../shared/meshes/human.obj|--texels 1024 --unwrap --distance 10% --mc-rays 16,32,64,128,256 --cache quality=fast --cache quality=default --cache quality=accurate"
+  "house-lightmap|build/bench-meshes/fzk-house.obj|--texels 2048 --unwrap --distance 10% --mc-rays 16,32,64,128,256 --cache quality=default"
 )
+
+# The house: Debian's assimp-testmodels IFC, turned into OBJ by assimp-utils'
+# `assimp export` (36 k triangles, 382 parts) when a run wants it.
+house_ifc=/usr/share/assimp/models/IFC/AC14-FZK-Haus.ifc
+make_house_obj() {
+  [[ -f build/bench-meshes/fzk-house.obj ]] && return 0
+  local sudo=""
+  [[ "$(id -u)" -eq 0 ]] || sudo=sudo
+  command -v assimp >/dev/null ||
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends assimp-utils >&2
+  mkdir -p build/bench-meshes
+  assimp export "$house_ifc" build/bench-meshes/fzk-house.obj >&2
+}
 
 aobox=""
 threads=0
@@ -86,6 +105,7 @@ for m in "${meshes[@]}"; do
   skip=1
   for w in "${wanted[@]}"; do [[ "$w" == "$name" ]] && skip=0; done
   [[ $skip -eq 0 ]] || continue
+  [[ "$name" != house-lightmap ]] || make_house_obj
   [[ -f "$mesh" ]] || { echo "publish-accuracy: $mesh is missing" >&2; exit 2; }
   n_repeat="${repeat:-3}"
   [[ -z "$repeat" && "$extra" == *--subdivide* ]] && n_repeat=1

@@ -356,16 +356,23 @@ std::vector<std::pair<int, int>> child_cells(const std::vector<std::pair<int, in
 // charts (the cellar) leave a third of the texels on chart borders otherwise.
 constexpr int kMinNeighbours = 3;
 
-// The mean of t's computed mesh neighbours when they allow it, else < 0.
+// Which known neighbours a border texel reads.
+enum class NeighbourSources { computed, known };
+
+// The mean of t's computed (or, with `known`, computed and interpolated) mesh
+// neighbours when at least kMinNeighbours of them face its way, lie within
+// reach and agree within the spread, else < 0.
 float neighbour_mean(const SamplePoints& points, const TexelGatherOptions& options, const TexelImage& image, size_t t,
-                     float cos_normal) {
+                     float cos_normal, NeighbourSources sources) {
   const uint32_t p = image.first_sample[t];
   float lo = INFINITY, hi = -INFINITY;
   double sum = 0;
   int count = 0;
   for (uint32_t i = points.neighbor_offsets[p]; i < points.neighbor_offsets[p + 1]; ++i) {
     const uint32_t q = points.neighbors[i], u = image.texel_of_sample[q];
-    if (u == t || image.state[u] != kComputed) continue;
+    const bool usable =
+        image.state[u] == kComputed || (sources == NeighbourSources::known && image.state[u] == kInterpolated);
+    if (u == t || !usable) continue;
     if (dot(points.normal[q], points.normal[p]) < cos_normal ||
         length(points.position[q] - points.position[p]) > options.reach * 1.5f * points.spacing[p])
       return -1.0f;
@@ -383,7 +390,8 @@ uint64_t fill_from_neighbours(const SamplePoints& points, const TexelGatherOptio
   std::vector<float> mean(image.state.size(), -1.0f);
   parallel_for(image.state.size(), 4096, [&](size_t b, size_t e) {
     for (size_t t = b; t < e; ++t)
-      if (image.state[t] == kUnknown) mean[t] = neighbour_mean(points, options, image, t, cos_normal);
+      if (image.state[t] == kUnknown)
+        mean[t] = neighbour_mean(points, options, image, t, cos_normal, NeighbourSources::computed);
   });
   uint64_t filled = 0;
   for (size_t t = 0; t < image.state.size(); ++t) {
@@ -410,29 +418,6 @@ uint64_t fill_from_neighbours(const SamplePoints& points, const TexelGatherOptio
 constexpr uint32_t kProbeRays = 16;
 constexpr float kProbeTolerance = 0.15f;
 
-// The mean of t's computed and interpolated mesh neighbours when at least
-// kMinNeighbours of them face its way, lie within reach and agree within the
-// spread, else < 0.
-float neighbour_estimate(const SamplePoints& points, const TexelGatherOptions& options, const TexelImage& image,
-                         size_t t, float cos_normal) {
-  const uint32_t p = image.first_sample[t];
-  float lo = INFINITY, hi = -INFINITY;
-  double sum = 0;
-  int count = 0;
-  for (uint32_t i = points.neighbor_offsets[p]; i < points.neighbor_offsets[p + 1]; ++i) {
-    const uint32_t q = points.neighbors[i], u = image.texel_of_sample[q];
-    if (u == t || (image.state[u] != kComputed && image.state[u] != kInterpolated)) continue;
-    if (dot(points.normal[q], points.normal[p]) < cos_normal ||
-        length(points.position[q] - points.position[p]) > options.reach * 1.5f * points.spacing[p])
-      return -1.0f;
-    lo = std::fmin(lo, image.value[u]);
-    hi = std::fmax(hi, image.value[u]);
-    sum += image.value[u];
-    ++count;
-  }
-  return count >= kMinNeighbours && hi - lo <= options.spread ? float(sum / double(count)) : -1.0f;
-}
-
 // Estimates every unknown texel it can, probes the estimates (in one Monte
 // Carlo batch, seeded apart from the computed texels), and keeps those the
 // probe confirms. Returns the texels filled.
@@ -442,7 +427,8 @@ uint64_t fill_with_probes(const TracedScene& scene, const SamplePoints& points, 
   std::vector<float> estimate(image.state.size(), -1.0f);
   parallel_for(image.state.size(), 4096, [&](size_t b, size_t e) {
     for (size_t t = b; t < e; ++t)
-      if (image.state[t] == kUnknown) estimate[t] = neighbour_estimate(points, options, image, t, cos_normal);
+      if (image.state[t] == kUnknown)
+        estimate[t] = neighbour_mean(points, options, image, t, cos_normal, NeighbourSources::known);
   });
   std::vector<uint32_t> candidates, probe_samples;
   for (size_t t = 0; t < image.state.size(); ++t)
