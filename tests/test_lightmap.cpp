@@ -293,6 +293,30 @@ TEST(Lightmap, CacheInterpolatesMostOfALargeFlatChart) {
   EXPECT_GT(shadowed, 0.05 * R * R);  // the scene has a shadow to interpolate
 }
 
+// The texel gather's cell limit per chart (texel_gather.cpp,
+// kCellsPerChart = 64): an open plane, one chart, everything agreeing. At
+// 24^2 (576 texels, room for 36 cells of 4) it interpolates cells of 2 at
+// most, so a quarter of its texels are computed; at 64^2 (room for 256) it
+// interpolates cells of 4 and computes about a sixteenth.
+TEST(Lightmap, SmallChartsInterpolateOnlySmallCells) {
+  const Mesh plane = test::uv_plane(4);
+  std::string dir = test::temp_dir("lm-cells");
+  auto computed_share = [&](int R) {
+    BakeJob job;
+    job.input = write_uv_mesh(dir, "plane.obj", plane);
+    job.lightmap.texels = R;
+    job.lightmap.padding = 0;
+    job.method = BakeMethod::cache;
+    job.cache = cache_preset("default");
+    job.output = dir + "/cache.exr";
+    const CacheStats s = run_bake(job).cache_stats;
+    return double(s.texels_computed) / double(s.texels_computed + s.texels_interpolated);
+  };
+  const double small = computed_share(24), large = computed_share(64);
+  EXPECT_GT(small, 0.25);  // the 2-lattice: 13^2 of 24^2 texels
+  EXPECT_LT(large, 0.15);  // the 4-lattice: 17^2 of 64^2, and the centres checked
+}
+
 // The texel gather's probed border fill (cache/texel_gather.cpp,
 // kProbeRays, kProbeTolerance): the cellar's charts are its triangles, so a
 // third of its texels lie on chart borders, some of them at contacts where

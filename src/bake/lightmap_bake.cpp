@@ -155,6 +155,7 @@ std::vector<float> bake_lightmap_cache(LightmapSamples& samples, const CacheOpti
   grid.width = samples.texels.width;
   grid.height = samples.texels.height;
   grid.texels = &samples.texels.texels;
+  grid.chart = &samples.texels.chart;
   grid.slot = &samples.texels.slot;
   grid.inside = &samples.inside;
   grid.samples_per_texel = samples.texels.samples_per_texel();

@@ -12,7 +12,9 @@ namespace {
 // A farm shard traces the fallback of its own range of the points only: no
 // later stage reads a fallback value.
 std::vector<uint32_t> points_of_shard(const CacheContext& ctx, std::vector<uint32_t> listed) {
-  const auto [begin, end] = ctx.share.range(ctx.n);
+  // Plain names, not a structured binding: C++17 lambdas cannot capture those (clang refuses).
+  const std::pair<size_t, size_t> range = ctx.share.range(ctx.n);
+  const size_t begin = range.first, end = range.second;
   listed.erase(std::remove_if(listed.begin(), listed.end(), [&](uint32_t p) { return p < begin || p >= end; }),
                listed.end());
   return listed;
@@ -37,8 +39,9 @@ FallbackCounts bake_fallback_points(const CacheContext& ctx, uint32_t rays, Poin
   mc.seed = ctx.options.seed;
   mc.max_distance = ctx.options.max_distance;
   if (ctx.share.is_shard()) fallback = points_of_shard(ctx, std::move(fallback));
-  const auto [begin, end] =
+  const std::pair<size_t, size_t> range =
       ctx.share.exchanges() ? ctx.share.range(fallback.size()) : std::make_pair(size_t(0), fallback.size());
+  const size_t begin = range.first, end = range.second;
   std::vector<float> values(fallback.size(), 0.0f);
   parallel_for(end - begin, 16, [&](size_t b, size_t e) {
     enable_fast_float_mode();

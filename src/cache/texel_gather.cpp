@@ -26,6 +26,7 @@ struct TexelImage {
   std::vector<float> value;
   std::vector<uint32_t> first_sample;  // UINT32_MAX: not baked
   std::vector<uint32_t> texel_of_sample;
+  std::vector<uint8_t> largest_cell;  // per texel: the largest cell its chart interpolates (chart_cell_limits)
 
   size_t index(int x, int y) const { return size_t(y) * size_t(width) + size_t(x); }
   bool inside_image(int x, int y) const { return x >= 0 && y >= 0 && x < width && y < height; }
@@ -49,6 +50,41 @@ TexelImage make_texel_image(const TexelGrid& grid) {
     image.texel_of_sample.insert(image.texel_of_sample.end(), grid.samples_per_texel, t);
   }
   return image;
+}
+
+// A chart interpolates cells of s texels a side only when it has room for
+// kCellsPerChart of them (s^2 kCellsPerChart texels): in a small chart
+// nearly every larger cell touches its border, and those that do not still
+// interpolate over a span its geometry changes within. The cellar's charts
+// are its triangles, about 330 texels each: with step 4 nearly all of its
+// 4-cells are refined anyway, and step 2 measured 2.37x against 2.08x at
+// equal error, while the unwrapped human, with larger charts, lost at step
+// 2 (2.38x against 2.83x): docs/lightmaps.md.
+constexpr uint64_t kCellsPerChart = 64;
+
+void chart_cell_limits(const TexelGrid& grid, int step, TexelImage& image) {
+  image.largest_cell.assign(image.state.size(), uint8_t(step));
+  if (!grid.chart) return;
+  std::vector<uint64_t> texels_of_chart;
+  for (uint32_t c : *grid.chart) {
+    if (c >= texels_of_chart.size()) texels_of_chart.resize(size_t(c) + 1, 0);
+    ++texels_of_chart[c];
+  }
+  for (size_t g = 0; g < grid.texels->size(); ++g) {
+    int s = step;
+    while (s > 2 && texels_of_chart[(*grid.chart)[g]] < kCellsPerChart * uint64_t(s) * uint64_t(s)) s /= 2;
+    image.largest_cell[(*grid.texels)[g]] = uint8_t(s);
+  }
+}
+
+// Whether the cell [x0, x0 + s]^2 is larger than one of its corners' charts interpolates.
+bool cell_too_large(int x0, int y0, int s, const TexelImage& image) {
+  const int xs[2] = {x0, std::min(x0 + s, image.width - 1)}, ys[2] = {y0, std::min(y0 + s, image.height - 1)};
+  for (int k = 0; k < 4; ++k) {
+    const size_t c = image.index(xs[k & 1], ys[k >> 1]);
+    if (image.state[c] != kNotBaked && s > image.largest_cell[c]) return true;
+  }
+  return false;
 }
 
 // Computes the listed texels (all their samples) with the Monte Carlo baker.
@@ -166,7 +202,9 @@ void compute_texels(const TracedScene& scene, const SamplePoints& points, const 
 std::vector<uint32_t> texels_of_shard(const TexelGrid& grid, const TexelGatherOptions& options,
                                       std::vector<uint32_t> texels) {
   if (!options.share || !options.share->is_shard()) return texels;
-  const auto [begin, end] = options.share->range(grid.texels->size());
+  // Plain names, not a structured binding: C++17 lambdas cannot capture those (clang refuses).
+  const std::pair<size_t, size_t> range = options.share->range(grid.texels->size());
+  const size_t begin = range.first, end = range.second;
   texels.erase(std::remove_if(texels.begin(), texels.end(),
                               [&](uint32_t t) {
                                 const size_t g = size_t((*grid.slot)[t]);
@@ -305,7 +343,7 @@ std::vector<uint32_t> centres_to_check(const TexelGatherOptions& options, const 
   for (const auto& [x0, y0] : cells) {
     size_t centre;
     if (cell_centre(x0, y0, s, image, centre) && image.state[centre] == kUnknown && any_unknown(x0, y0, s, image) &&
-        corners_agree(options, x0, y0, s, image))
+        !cell_too_large(x0, y0, s, image) && corners_agree(options, x0, y0, s, image))
       out.push_back(uint32_t(centre));
   }
   return out;
@@ -326,7 +364,7 @@ std::vector<std::pair<int, int>> interpolate_cells(const SamplePoints& points, c
       for (size_t i = b; i < e; ++i) {
         const auto& [x0, y0] = cells[i];
         if (((x0 / s) & 1) + 2 * ((y0 / s) & 1) != parity || !any_unknown(x0, y0, s, image)) continue;
-        split[i] = !interpolate_cell(points, options, x0, y0, s, image, scratch);
+        split[i] = cell_too_large(x0, y0, s, image) || !interpolate_cell(points, options, x0, y0, s, image, scratch);
       }
     });
   std::vector<std::pair<int, int>> out;
@@ -466,6 +504,7 @@ std::vector<float> bake_texels_adaptively(const TracedScene& scene, const TexelG
   std::vector<float> sample_values(points.size(), 0.0f);
   int step = 1;
   while (step * 2 <= std::max(1, options.step)) step *= 2;
+  chart_cell_limits(grid, step, image);
   // The first lattice: every cell of spacing `step` over the image.
   std::vector<std::pair<int, int>> cells;
   for (int y = 0; y < image.height; y += step)

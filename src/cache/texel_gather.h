@@ -59,6 +59,7 @@ struct TexelGrid {
   const std::vector<int32_t>* slot = nullptr;     // image index -> g, or -1
   const std::vector<uint8_t>* inside = nullptr;   // per g: inside geometry, not baked
   size_t samples_per_texel = 1;                   // the samples of baked texel g are consecutive, in g order
+  const std::vector<uint32_t>* chart = nullptr;   // per g: its chart (small charts interpolate smaller cells)
   // When set, the texels to compute are first tested with it (covered texel
   // indices g in, 1 = inside geometry out, `inside_rays` rays each): those
   // inside are not baked, and no cell reads them.
