@@ -19,7 +19,12 @@ export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
 
 mkdir -p "$build"
 log="$build/build.log"
+# Without MPI: Open MPI's MPI_Init and MPI_Finalize leak in libmpi and in the
+# components it loads and unloads (LeakSanitizer reports with no aobox frame,
+# many in <unknown module>), so every mpirun test would fail here. The MPI
+# tests skip with a message in this build and run in the main suite; the
+# shard and merge tests, which need no MPI, run here too.
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
-  -DAOBOX_SANITIZE=ON -DAOBOX_FUZZ=ON -DAOBOX_BUILD_BENCHMARKS=OFF "$@" > "$log" 2>&1 || { cat "$log"; exit 1; }
+  -DAOBOX_SANITIZE=ON -DAOBOX_FUZZ=ON -DAOBOX_BUILD_BENCHMARKS=OFF -DAOBOX_MPI=OFF "$@" > "$log" 2>&1 || { cat "$log"; exit 1; }
 cmake --build "$build" -j"$(nproc)" >> "$log" 2>&1 || { tail -50 "$log"; exit 1; }
 ctest --test-dir "$build" --output-on-failure -j"$(nproc)" --timeout 3600
