@@ -422,15 +422,21 @@ float neighbour_mean(const SamplePoints& points, const TexelGatherOptions& optio
   return count >= kMinNeighbours && hi - lo <= options.spread ? float(sum / double(count)) : -1.0f;
 }
 
-// Reads only computed texels and writes only unknown ones: in parallel.
-uint64_t fill_from_neighbours(const SamplePoints& points, const TexelGatherOptions& options, TexelImage& image) {
+// neighbour_mean of every unknown texel (< 0 where it has none), in
+// parallel: it reads known texels only.
+std::vector<float> neighbour_means_of_unknown(const SamplePoints& points, const TexelGatherOptions& options,
+                                              const TexelImage& image, NeighbourSources sources) {
   const float cos_normal = std::cos(options.normal_degrees * kPi / 180.0f);
   std::vector<float> mean(image.state.size(), -1.0f);
   parallel_for(image.state.size(), 4096, [&](size_t b, size_t e) {
     for (size_t t = b; t < e; ++t)
-      if (image.state[t] == kUnknown)
-        mean[t] = neighbour_mean(points, options, image, t, cos_normal, NeighbourSources::computed);
+      if (image.state[t] == kUnknown) mean[t] = neighbour_mean(points, options, image, t, cos_normal, sources);
   });
+  return mean;
+}
+
+uint64_t fill_from_neighbours(const SamplePoints& points, const TexelGatherOptions& options, TexelImage& image) {
+  const std::vector<float> mean = neighbour_means_of_unknown(points, options, image, NeighbourSources::computed);
   uint64_t filled = 0;
   for (size_t t = 0; t < image.state.size(); ++t) {
     if (!(mean[t] >= 0)) continue;
@@ -461,13 +467,7 @@ constexpr float kProbeTolerance = 0.15f;
 // probe confirms. Returns the texels filled.
 uint64_t fill_with_probes(const TracedScene& scene, const SamplePoints& points, const TexelGrid& grid,
                           const TexelGatherOptions& options, TexelImage& image, TexelGatherStats& stats) {
-  const float cos_normal = std::cos(options.normal_degrees * kPi / 180.0f);
-  std::vector<float> estimate(image.state.size(), -1.0f);
-  parallel_for(image.state.size(), 4096, [&](size_t b, size_t e) {
-    for (size_t t = b; t < e; ++t)
-      if (image.state[t] == kUnknown)
-        estimate[t] = neighbour_mean(points, options, image, t, cos_normal, NeighbourSources::known);
-  });
+  const std::vector<float> estimate = neighbour_means_of_unknown(points, options, image, NeighbourSources::known);
   std::vector<uint32_t> candidates, probe_samples;
   for (size_t t = 0; t < image.state.size(); ++t)
     if (estimate[t] >= 0) {
