@@ -321,11 +321,12 @@ bool bake_directly_before_building(const TracedScene& scene, const SamplePoints&
                                    const WorkShare& share, const ProgressCallback& progress, std::vector<float>& values,
                                    CacheStats& stats, CacheInspection* inspection) {
   Stopwatch clock;
-  const CacheOptions clamped = clamp_cache_options(options);
+  const ResolvedCacheOptions resolved = resolve_cache_options(options);  // what CacheContext would hold
+  const CacheOptions& clamped = resolved.clamped;
   if (clamped.direct_threshold <= 0) return false;
   const AmbientOctree sizes_only(points, nullptr, octree_options_of(clamped));
-  const double lower_bound = predict_buffer_rays(sizes_only, CubeCells(clamped.buffer_resolution).count(),
-                                                 clamped.buffer_cell_rays, points.size());
+  const double lower_bound =
+      predict_buffer_rays(sizes_only, CubeCells(clamped.buffer_resolution).count(), resolved.cell_rays, points.size());
   if (!sharing_cannot_pay(clamped, lower_bound)) return false;
   stats.points = points.size();
   add_octree_stats(sizes_only, stats);
@@ -333,8 +334,8 @@ bool bake_directly_before_building(const TracedScene& scene, const SamplePoints&
   stats.seconds_octree = clock.seconds();
   MonteCarloOptions mc;
   mc.rays = clamped.direct_rays;
-  mc.seed = clamped.seed;
-  mc.max_distance = clamped.max_distance > 0 ? clamped.max_distance : INFINITY;
+  mc.seed = resolved.seed;
+  mc.max_distance = resolved.max_distance;
   MonteCarloStats mc_stats;
   values = bake_monte_carlo_share(scene, scene.frame(), points, mc, share, progress, &mc_stats);
   stats.points_direct = points.size();

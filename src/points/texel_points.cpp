@@ -542,7 +542,7 @@ TexelPoints texel_points(const Mesh& mesh, const Triangulation& tri, const std::
 
 namespace {
 
-// Back-face hits of rays [first, last) of a texel's inside test.
+// How many of the `count` rays of a texel's inside test hit a back face.
 int back_face_hits(const TracedScene& scene, const std::vector<Vec3f>& front, const Ray* rays, size_t count,
                    float* t_hit, uint32_t* hit) {
   scene.intersect(rays, count, t_hit, hit);
