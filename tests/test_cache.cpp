@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <random>
 
 #include "cache/ambient_cache.h"
 #include "cache/cube_cells.h"
@@ -358,6 +359,32 @@ TEST(Cache, WhereSharingCannotPayThePointsAreBakedByMonteCarlo) {
   bake_cache(*scene, points, o, {}, &boxes);
   EXPECT_EQ(boxes.points_direct, 0u);
   EXPECT_GT(boxes.rays_total(), mc_stats.rays_traced);
+}
+
+// A scene built to make sharing useless: a dense field of random spikes
+// (every vertex of a fine grid lifted by up to 3 grid steps), where every
+// point's occluders are its own neighbours and nothing a box corner sees is
+// valid a point away. The cache must find that out and bake it as Monte
+// Carlo: the same RMSE against a reference, no more than 1.1x the rays.
+TEST(Cache, DenseRandomDetailCostsNoMoreThanMonteCarlo) {
+  const int n = 120;
+  std::vector<double> xs(n + 1);
+  for (int i = 0; i <= n; ++i) xs[size_t(i)] = -1.0 + 2.0 * i / n;
+  Mesh m = test::graded_grid(xs, xs, 0.0);
+  std::mt19937 random(7);
+  std::uniform_real_distribution<double> lift(0.0, 3.0 * 2.0 / n);
+  for (Vec3d& p : m.positions) p.z = lift(random);
+  CacheOptions o;
+  Baked b = bake(m, o, 1024);
+  MonteCarloOptions mc;
+  mc.rays = o.direct_rays;
+  MonteCarloStats mc_stats;
+  std::vector<float> direct = bake_monte_carlo(*b.scene, b.scene->frame(), b.points, mc, {}, &mc_stats);
+  const double cache_error = rmse(b.cache, b.reference), mc_error = rmse(direct, b.reference);
+  std::printf("[cache] random spikes: RMSE cache %.4f, Monte Carlo %.4f; rays %llu against %llu\n", cache_error,
+              mc_error, (unsigned long long)b.stats.rays_total(), (unsigned long long)mc_stats.rays_traced);
+  EXPECT_LE(cache_error, 1.02 * mc_error);
+  EXPECT_LE(double(b.stats.rays_total()), 1.1 * double(mc_stats.rays_traced));
 }
 
 TEST(Cache, BuffersThatCannotReachWithinTheDistanceAreNotTraced) {

@@ -476,11 +476,14 @@ std::vector<uint64_t> texel_links(const Triangulation& tri, const std::vector<Uv
       links.push_back((uint64_t(uint32_t(gb)) << 32) | uint32_t(ga));
     }
   }
-  std::sort(links.begin() + long(seam_links_before), links.end());
-  out.stats.seam_links = size_t(std::unique(links.begin() + long(seam_links_before), links.end()) -
-                                (links.begin() + long(seam_links_before))) /
-                         2;
-  std::sort(links.begin(), links.end());
+  // The adjacent links are already sorted and unique (texels ascending, their
+  // slots too, neighbours visited row by row): only the seam links are
+  // sorted, then merged in (a full sort was 5% of a 2048^2 house bake).
+  auto seam_begin = links.begin() + long(seam_links_before);
+  std::sort(seam_begin, links.end());
+  links.erase(std::unique(seam_begin, links.end()), links.end());
+  out.stats.seam_links = (links.size() - seam_links_before) / 2;
+  std::inplace_merge(links.begin(), links.begin() + long(seam_links_before), links.end());
   links.erase(std::unique(links.begin(), links.end()), links.end());
   return links;
 }
