@@ -384,6 +384,18 @@ TEST(Lightmap, InsideGeometryTexelsAreMarkedAndFilled) {
   }
   EXPECT_GE(tp.stats.inside_texels, expected);
   EXPECT_LE(tp.stats.inside_texels, expected + 4 * 18);  // at most the ring the box's walls cross
+  // The rays counted are those traced: 16 at a texel inside, 8 where the
+  // first half met no back face (most of the floor), 16 at the rim.
+  std::vector<uint16_t> rays;
+  mark_texels_inside(*scene, tp, 16, &rays);
+  size_t counted = 0;
+  for (size_t g = 0; g < tp.texels.size(); ++g) {
+    EXPECT_TRUE(rays[g] == 8 || rays[g] == 16) << g;
+    if (inside[g]) EXPECT_EQ(rays[g], 16) << g;
+    counted += rays[g];
+  }
+  EXPECT_EQ(tp.stats.inside_rays_traced, counted);
+  EXPECT_LT(counted, 16 * tp.texels.size() * 2 / 3);
 
   Lightmap map(4, 4);
   for (size_t i = 0; i < 16; ++i) map.state[i] = TexelState::baked, map.value[i] = 0.5f;

@@ -112,7 +112,7 @@ namespace {
 
 // The inside test of the covered texels `texels` alone (indices g), as
 // mark_texels_inside runs it on every texel.
-std::vector<uint8_t> inside_of_texels(const LightmapSamples& samples, const std::vector<uint32_t>& texels) {
+InsideTestResult inside_of_texels(const LightmapSamples& samples, const std::vector<uint32_t>& texels) {
   const size_t K = samples.texels.samples_per_texel();
   TexelPoints subset;
   subset.width = samples.texels.width;
@@ -126,7 +126,9 @@ std::vector<uint8_t> inside_of_texels(const LightmapSamples& samples, const std:
   }
   subset.points = subset_points(samples.points, keep);
   subset.triangle_normal = samples.texels.triangle_normal;
-  return mark_texels_inside(*samples.scene, subset, samples.inside_rays);
+  InsideTestResult result;
+  result.inside = mark_texels_inside(*samples.scene, subset, samples.inside_rays, &result.rays);
+  return result;
 }
 
 // A shard of a cache lightmap holds the samples of its range of the covered
@@ -151,7 +153,6 @@ std::vector<float> bake_lightmap_cache(LightmapSamples& samples, const CacheOpti
   TexelGrid grid;
   if (!samples.inside_tested)
     grid.inside_test = [&samples](const std::vector<uint32_t>& texels) { return inside_of_texels(samples, texels); };
-  grid.inside_rays = samples.inside_tested ? 0 : samples.inside_rays;
   grid.width = samples.texels.width;
   grid.height = samples.texels.height;
   grid.texels = &samples.texels.texels;
@@ -261,7 +262,7 @@ BakeSummary run_lightmap_bake(const BakeJob& job) {
   } else {
     accessibility = bake_points(job, *samples.scene, samples.points, summary);
   }
-  if (samples.inside_tested) summary.rays_traced += uint64_t(lo.inside_rays) * samples.texels.texels.size();
+  if (samples.inside_tested) summary.rays_traced += samples.texels.stats.inside_rays_traced;
   ls.texels.inside_texels = samples.texels.stats.inside_texels;
   summary.seconds.bake = clock.seconds();
   if (!finish_share(job, samples.points.size(), accessibility, summary)) {  // a shard, or an MPI rank but 0

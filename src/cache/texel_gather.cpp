@@ -11,7 +11,11 @@ namespace aobox {
 
 namespace {
 
-enum TexelState : uint8_t { kNotBaked = 0, kUnknown = 1, kComputed = 2, kInterpolated = 3 };
+// kNotBaked: outside every chart; kFoundInside: inside geometry (not baked,
+// filled by the lightmap from its neighbours).
+enum TexelState : uint8_t { kNotBaked = 0, kUnknown = 1, kComputed = 2, kInterpolated = 3, kFoundInside = 4 };
+
+bool not_baked(uint8_t state) { return state == kNotBaked || state == kFoundInside; }
 
 // A cell of 4 or more texels a side is interpolated only when its computed
 // centre texel is within this share of the spread of what its corners
@@ -82,38 +86,41 @@ bool cell_too_large(int x0, int y0, int s, const TexelImage& image) {
   const int xs[2] = {x0, std::min(x0 + s, image.width - 1)}, ys[2] = {y0, std::min(y0 + s, image.height - 1)};
   for (int k = 0; k < 4; ++k) {
     const size_t c = image.index(xs[k & 1], ys[k >> 1]);
-    if (image.state[c] != kNotBaked && s > image.largest_cell[c]) return true;
+    if (!not_baked(image.state[c]) && s > image.largest_cell[c]) return true;
   }
   return false;
 }
 
-// Computes the listed texels (all their samples) with the Monte Carlo baker.
-// Leaves out of `texels` those the grid's inside test finds inside
-// geometry (marked not baked, listed in stats.inside).
+// Leaves out of `texels` those the grid's inside test finds inside geometry
+// (marked kFoundInside); test_rays[i]: the rays it traced at texels[i].
 std::vector<uint32_t> drop_inside_texels(const TexelGrid& grid, const std::vector<uint32_t>& texels, TexelImage& image,
-                                         TexelGatherStats& stats) {
+                                         std::vector<uint16_t>& test_rays, TexelGatherStats& stats) {
+  test_rays.assign(texels.size(), 0);
   if (!grid.inside_test || texels.empty()) return texels;
   std::vector<uint32_t> covered(texels.size());
   for (size_t i = 0; i < texels.size(); ++i) covered[i] = uint32_t((*grid.slot)[texels[i]]);
-  std::vector<uint8_t> inside = grid.inside_test(covered);
-  stats.rays += uint64_t(grid.inside_rays) * texels.size();
+  InsideTestResult test = grid.inside_test(covered);
+  test_rays = std::move(test.rays);
   std::vector<uint32_t> outside;
   for (size_t i = 0; i < texels.size(); ++i) {
-    if (!inside[i]) {
+    stats.rays += test_rays[i];
+    if (test.inside[i])
+      image.state[texels[i]] = kFoundInside;
+    else
       outside.push_back(texels[i]);
-      continue;
-    }
-    image.state[texels[i]] = kNotBaked;
-    stats.inside.push_back(covered[i]);
   }
   return outside;
 }
 
-void compute_texels_here(const TracedScene& scene, const SamplePoints& points, const TexelGrid& grid,
-                         const TexelGatherOptions& options, const std::vector<uint32_t>& requested, TexelImage& image,
-                         std::vector<float>& sample_values, TexelGatherStats& stats) {
-  const std::vector<uint32_t> texels = drop_inside_texels(grid, requested, image, stats);
-  if (texels.empty()) return;
+// Computes the listed texels (all their samples) with the Monte Carlo baker,
+// but those inside geometry. Returns the inside test's rays per texel.
+std::vector<uint16_t> compute_texels_here(const TracedScene& scene, const SamplePoints& points, const TexelGrid& grid,
+                                          const TexelGatherOptions& options, const std::vector<uint32_t>& requested,
+                                          TexelImage& image, std::vector<float>& sample_values,
+                                          TexelGatherStats& stats) {
+  std::vector<uint16_t> test_rays;
+  const std::vector<uint32_t> texels = drop_inside_texels(grid, requested, image, test_rays, stats);
+  if (texels.empty()) return test_rays;
   const size_t K = grid.samples_per_texel;
   std::vector<uint32_t> subset;
   subset.reserve(texels.size() * K);
@@ -135,24 +142,28 @@ void compute_texels_here(const TracedScene& scene, const SamplePoints& points, c
     image.value[texels[i]] = float(sum / double(K));
     image.state[texels[i]] = kComputed;
   }
+  return test_rays;
 }
 
-// A rank's slice [begin, end) of `requested`, exchanged: per texel, 1 when
-// computed (0: found inside geometry) and its samples' values.
+// A rank's slice [begin, end) of `requested`, exchanged: per texel a header,
+// 1 when computed (0: found inside geometry) plus twice the rays its inside
+// test traced, and its samples' values.
 std::vector<float> pack_texel_slice(const std::vector<uint32_t>& requested, size_t begin, size_t end,
-                                    const TexelImage& image, const std::vector<float>& sample_values, size_t K) {
+                                    const std::vector<uint16_t>& test_rays, const TexelImage& image,
+                                    const std::vector<float>& sample_values, size_t K) {
   std::vector<float> packed(requested.size() * (K + 1), 0.0f);
   for (size_t i = begin; i < end; ++i) {
     const uint32_t t = requested[i];
-    packed[i * (K + 1)] = image.state[t] == kComputed ? 1.0f : 0.0f;
-    if (image.state[t] == kComputed)
+    const bool computed = image.state[t] == kComputed;
+    packed[i * (K + 1)] = float((computed ? 1 : 0) + 2 * int(test_rays[i - begin]));
+    if (computed)
       for (size_t k = 0; k < K; ++k) packed[i * (K + 1) + 1 + k] = sample_values[image.first_sample[t] + k];
   }
   return packed;
 }
 
 // The texels of `requested` as compute_texels_here leaves them on one process,
-// from every rank's packed slice: the same states, values, inside list and rays.
+// from every rank's packed slice: the same states, values and rays.
 void unpack_texels(const TexelGrid& grid, const TexelGatherOptions& options, const std::vector<uint32_t>& requested,
                    const std::vector<float>& packed, TexelImage& image, std::vector<float>& sample_values,
                    TexelGatherStats& stats) {
@@ -160,9 +171,10 @@ void unpack_texels(const TexelGrid& grid, const TexelGatherOptions& options, con
   uint64_t outside = 0;
   for (size_t i = 0; i < requested.size(); ++i) {
     const uint32_t t = requested[i];
-    if (packed[i * (K + 1)] == 0.0f) {
-      image.state[t] = kNotBaked;
-      stats.inside.push_back(uint32_t((*grid.slot)[t]));
+    const int header = int(packed[i * (K + 1)]);
+    stats.rays += uint64_t(header >> 1);
+    if ((header & 1) == 0) {
+      image.state[t] = kFoundInside;
       continue;
     }
     double sum = 0;
@@ -174,7 +186,6 @@ void unpack_texels(const TexelGrid& grid, const TexelGatherOptions& options, con
     image.state[t] = kComputed;
     ++outside;
   }
-  if (grid.inside_test && !requested.empty()) stats.rays += uint64_t(grid.inside_rays) * requested.size();
   stats.rays += outside * K * std::max<uint32_t>(options.rays, 1);
 }
 
@@ -191,9 +202,10 @@ void compute_texels(const TracedScene& scene, const SamplePoints& points, const 
   const auto [begin, end] = share.range(requested.size());
   const std::vector<uint32_t> mine(requested.begin() + long(begin), requested.begin() + long(end));
   TexelGatherStats mine_stats;
-  compute_texels_here(scene, points, grid, options, mine, image, sample_values, mine_stats);
+  const std::vector<uint16_t> test_rays =
+      compute_texels_here(scene, points, grid, options, mine, image, sample_values, mine_stats);
   const size_t K = grid.samples_per_texel;
-  std::vector<float> packed = pack_texel_slice(requested, begin, end, image, sample_values, K);
+  std::vector<float> packed = pack_texel_slice(requested, begin, end, test_rays, image, sample_values, K);
   exchange_slices(share, packed, begin * (K + 1), end * (K + 1));
   unpack_texels(grid, options, requested, packed, image, sample_values, stats);
 }
@@ -236,7 +248,7 @@ bool corners_agree(const TexelGatherOptions& options, int x0, int y0, int s, con
   int computed = 0;
   for (int k = 0; k < 4; ++k) {
     size_t c = image.index(xs[k & 1], ys[k >> 1]);
-    if (image.state[c] == kNotBaked) continue;
+    if (not_baked(image.state[c])) continue;
     if (image.state[c] != kComputed) return false;
     ++computed;
     lo = std::fmin(lo, image.value[c]);
@@ -556,7 +568,9 @@ std::vector<float> bake_texels_adaptively(const TracedScene& scene, const TexelG
     if (image.state[t] == kComputed) ++stats.texels_computed;
   }
   stats.texels = stats.texels_computed + stats.texels_interpolated;
-  std::sort(stats.inside.begin(), stats.inside.end());
+  stats.inside.clear();
+  for (size_t g = 0; g < grid.texels->size(); ++g)
+    if (image.state[(*grid.texels)[g]] == kFoundInside) stats.inside.push_back(uint32_t(g));
   if (stats_out) *stats_out = std::move(stats);
   return sample_values;
 }

@@ -49,7 +49,15 @@ struct TexelGatherStats {
   uint64_t texels_probed = 0;  // border texels estimated from their neighbours and probed (either outcome)
   uint64_t rays = 0;
   std::vector<uint64_t> computed_per_step;  // texels computed at step, step/2, ..., 1
-  std::vector<uint32_t> inside;             // covered texels (g) the inside test found inside geometry
+  // Covered texels (g) inside geometry, ascending: found so by the inside
+  // test, or lying in a cell whose corners and centre it found so.
+  std::vector<uint32_t> inside;
+};
+
+// What TexelGrid::inside_test says of each texel it is given.
+struct InsideTestResult {
+  std::vector<uint8_t> inside;  // 1: inside geometry
+  std::vector<uint16_t> rays;   // rays traced
 };
 
 // The lightmap's covered texels as the gather sees them.
@@ -61,10 +69,9 @@ struct TexelGrid {
   size_t samples_per_texel = 1;                   // the samples of baked texel g are consecutive, in g order
   const std::vector<uint32_t>* chart = nullptr;   // per g: its chart (small charts interpolate smaller cells)
   // When set, the texels to compute are first tested with it (covered texel
-  // indices g in, 1 = inside geometry out, `inside_rays` rays each): those
-  // inside are not baked, and no cell reads them.
-  std::function<std::vector<uint8_t>(const std::vector<uint32_t>&)> inside_test;
-  int inside_rays = 0;
+  // indices g in; out, per texel, 1 = inside geometry and the rays it
+  // traced): those inside are not baked, and no cell reads them.
+  std::function<InsideTestResult(const std::vector<uint32_t>&)> inside_test;
 };
 
 std::vector<float> bake_texels_adaptively(const TracedScene& scene, const TexelGrid& grid, const SamplePoints& points,

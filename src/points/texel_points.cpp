@@ -557,10 +557,12 @@ int back_face_hits(const TracedScene& scene, const std::vector<Vec3f>& front, co
 
 }  // namespace
 
-std::vector<uint8_t> mark_texels_inside(const TracedScene& scene, TexelPoints& tp, int rays) {
+std::vector<uint8_t> mark_texels_inside(const TracedScene& scene, TexelPoints& tp, int rays,
+                                        std::vector<uint16_t>* rays_per_texel) {
   const std::vector<Vec3f>& front = tp.triangle_normal;
   const size_t N = tp.texels.size(), K = tp.samples_per_texel();
   std::vector<uint8_t> inside(N, 0);
+  std::vector<uint16_t> traced(N, 0);
   const float radius = scene.frame().radius;
   // The rays go in two halves: a texel whose first half hits no back face
   // can no longer have more than half of all its rays hit one, so it is
@@ -586,13 +588,18 @@ std::vector<uint8_t> mark_texels_inside(const TracedScene& scene, TexelPoints& t
         batch[size_t(i)] = Ray{origin, 0.0f, tx * d.x + ty * d.y + n * d.z, INFINITY};
       }
       int back = back_face_hits(scene, front, batch.data(), first_half, t_hit.data(), hit.data());
+      traced[g] = uint16_t(first_half);
       if (back == 0 && 2 * (size_t(rays) - first_half) <= size_t(rays)) continue;
+      traced[g] = uint16_t(rays);
       back +=
           back_face_hits(scene, front, batch.data() + first_half, size_t(rays) - first_half, t_hit.data(), hit.data());
       inside[g] = 2 * back > rays;
     }
   });
   tp.stats.inside_texels = size_t(std::count(inside.begin(), inside.end(), uint8_t(1)));
+  tp.stats.inside_rays_traced = 0;
+  for (uint16_t r : traced) tp.stats.inside_rays_traced += r;
+  if (rays_per_texel) *rays_per_texel = std::move(traced);
   return inside;
 }
 

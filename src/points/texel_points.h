@@ -43,6 +43,7 @@ struct TexelStats {
   size_t seam_edges = 0;             // mesh edges whose two sides have different UVs
   size_t seam_links = 0;             // texel pairs linked across seams
   size_t inside_texels = 0;          // sample point inside other geometry (set by mark_texels_inside)
+  size_t inside_rays_traced = 0;     // rays the inside test traced (half of them, on most texels)
 };
 
 struct TexelPoints {
@@ -82,8 +83,10 @@ TexelPoints texel_points(const Mesh& mesh, const Triangulation& triangulation, c
 // points.triangle_normal). A texel whose sample has no normal is never
 // inside. `scene` must be built from the triangulation of texel_points.
 // Returns one byte per covered texel (1 = inside) and sets
-// points.stats.inside_texels.
-std::vector<uint8_t> mark_texels_inside(const TracedScene& scene, TexelPoints& points, int rays = 16);
+// points.stats.inside_texels and inside_rays_traced; with rays_per_texel,
+// also what each texel traced.
+std::vector<uint8_t> mark_texels_inside(const TracedScene& scene, TexelPoints& points, int rays = 16,
+                                        std::vector<uint16_t>* rays_per_texel = nullptr);
 
 // The points listed in `keep` (ascending), with neighbours remapped (those
 // not kept dropped).

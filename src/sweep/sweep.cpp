@@ -279,7 +279,7 @@ SweepResult run_sweep(const SweepOptions& options) {
   r.max_distance = unit.to_file(unit_distance);
   if (samples.texels) {
     r.lightmap = in.lightmap;
-    r.inside_rays_traced = uint64_t(options.lightmap.inside_rays) * samples.units();
+    r.inside_rays_traced = samples.lightmap.texels.stats.inside_rays_traced;
   }
   Stopwatch clock;
   // Cache runs of a lightmap bake the samples `bake --method cache` builds:
