@@ -384,17 +384,21 @@ TEST(Lightmap, InsideGeometryTexelsAreMarkedAndFilled) {
   }
   EXPECT_GE(tp.stats.inside_texels, expected);
   EXPECT_LE(tp.stats.inside_texels, expected + 4 * 18);  // at most the ring the box's walls cross
-  // The rays counted are those traced: 16 at a texel inside, 8 where the
-  // first half met no back face (most of the floor), 16 at the rim.
+  // The rays counted are those traced, and no more than settle the answer:
+  // 8 where the first half met no back face (most of the floor), 9 under
+  // the box (every ray hits its inside: the 9th makes a majority), up to 16
+  // at the rim.
   std::vector<uint16_t> rays;
   mark_texels_inside(*scene, tp, 16, &rays);
-  size_t counted = 0;
+  size_t counted = 0, settled_at_nine = 0;
   for (size_t g = 0; g < tp.texels.size(); ++g) {
-    EXPECT_TRUE(rays[g] == 8 || rays[g] == 16) << g;
-    if (inside[g]) EXPECT_EQ(rays[g], 16) << g;
+    EXPECT_GE(rays[g], inside[g] ? 9 : 8) << g;
+    EXPECT_LE(rays[g], 16) << g;
+    settled_at_nine += inside[g] && rays[g] == 9;
     counted += rays[g];
   }
   EXPECT_EQ(tp.stats.inside_rays_traced, counted);
+  EXPECT_GE(settled_at_nine, expected * 3 / 4);
   EXPECT_LT(counted, 16 * tp.texels.size() * 2 / 3);
 
   Lightmap map(4, 4);

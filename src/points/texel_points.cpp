@@ -555,6 +555,27 @@ int back_face_hits(const TracedScene& scene, const std::vector<Vec3f>& front, co
   return back;
 }
 
+// Traces a texel's inside-test rays in chunks, each no larger than what
+// could settle the answer: the first half (a texel whose first half hits no
+// back face can no longer have more than half of all its rays hit one, so
+// it is outside), then as many as it still needs to be inside. A texel
+// inside geometry, whose every ray hits a back face, is settled after
+// half + 1 rays instead of all of them. The answer is the one all rays
+// would give. Returns whether it is inside; `traced` counts the rays.
+bool texel_inside(const TracedScene& scene, const std::vector<Vec3f>& front, std::vector<Ray>& batch, float* t_hit,
+                  uint32_t* hit, uint16_t& traced) {
+  const size_t rays = batch.size(), majority = rays / 2 + 1;
+  size_t done = 0, back = 0;
+  while (back < majority && back + (rays - done) >= majority) {
+    const size_t chunk = done == 0 ? rays / 2 : std::min(rays - done, majority - back);
+    if (chunk == 0) break;
+    back += size_t(back_face_hits(scene, front, batch.data() + done, chunk, t_hit, hit));
+    done += chunk;
+  }
+  traced = uint16_t(done);
+  return back >= majority;
+}
+
 }  // namespace
 
 std::vector<uint8_t> mark_texels_inside(const TracedScene& scene, TexelPoints& tp, int rays,
@@ -564,11 +585,6 @@ std::vector<uint8_t> mark_texels_inside(const TracedScene& scene, TexelPoints& t
   std::vector<uint8_t> inside(N, 0);
   std::vector<uint16_t> traced(N, 0);
   const float radius = scene.frame().radius;
-  // The rays go in two halves: a texel whose first half hits no back face
-  // can no longer have more than half of all its rays hit one, so it is
-  // outside without the second half (most texels are: the cellar's test
-  // traced 16 rays per texel, now about 9). The answer is the same.
-  const size_t first_half = size_t(rays) / 2;
   parallel_for(N, 64, [&](size_t begin, size_t end) {
     enable_fast_float_mode();
     std::vector<Ray> batch(static_cast<size_t>(rays));
@@ -587,13 +603,7 @@ std::vector<uint8_t> mark_texels_inside(const TracedScene& scene, TexelPoints& t
         Vec3f d = cosine_hemisphere(u, v);
         batch[size_t(i)] = Ray{origin, 0.0f, tx * d.x + ty * d.y + n * d.z, INFINITY};
       }
-      int back = back_face_hits(scene, front, batch.data(), first_half, t_hit.data(), hit.data());
-      traced[g] = uint16_t(first_half);
-      if (back == 0 && 2 * (size_t(rays) - first_half) <= size_t(rays)) continue;
-      traced[g] = uint16_t(rays);
-      back +=
-          back_face_hits(scene, front, batch.data() + first_half, size_t(rays) - first_half, t_hit.data(), hit.data());
-      inside[g] = 2 * back > rays;
+      inside[g] = texel_inside(scene, front, batch, t_hit.data(), hit.data(), traced[g]);
     }
   });
   tp.stats.inside_texels = size_t(std::count(inside.begin(), inside.end(), uint8_t(1)));

@@ -81,7 +81,9 @@ TexelPoints texel_points(const Mesh& mesh, const Triangulation& triangulation, c
 // Hammersley set, the same for every texel); the texel is inside when more
 // than half of them hit a triangle from behind (moving along its
 // points.triangle_normal). A texel whose sample has no normal is never
-// inside. `scene` must be built from the triangulation of texel_points.
+// inside. The rays go in chunks that stop once the answer is settled: 8
+// at most texels, 9 at one inside geometry, 16 at most (the answer is that
+// of all 16). `scene` must be built from the triangulation of texel_points.
 // Returns one byte per covered texel (1 = inside) and sets
 // points.stats.inside_texels and inside_rays_traced; with rays_per_texel,
 // also what each texel traced.
