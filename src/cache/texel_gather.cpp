@@ -559,10 +559,6 @@ std::vector<float> bake_texels_adaptively(const TracedScene& scene, const TexelG
   rest = texels_of_shard(grid, options, std::move(rest));
   compute_texels(scene, points, grid, options, rest, image, sample_values, stats);
   stats.computed_per_step.back() += rest.size();
-  if (getenv("DBG")) {
-    for (uint64_t c : stats.computed_per_step) fprintf(stderr, "DBG per step %llu\n", (unsigned long long)c);
-    fprintf(stderr, "DBG rest %zu probed %llu\n", rest.size(), (unsigned long long)stats.texels_probed);
-  }
   counter.add(1);
   for (size_t t = 0; t < image.state.size(); ++t) {
     if (image.state[t] == kInterpolated) {
