@@ -60,6 +60,36 @@ NearFields near_fields_of_all(const CacheContext& ctx, CacheCounters& counters) 
 
 }  // namespace
 
+// The octree of a scene where sharing cannot pay stops growing as soon as
+// its corners settle the direct decision: fewer box tests than the whole
+// build, and a corner count (a lower bound of the whole octree's) that
+// already exceeds what direct_threshold allows.
+TEST(CacheStages, OctreeStopsOnceTheDirectDecisionIsSettled) {
+  Mesh m = bunny();
+  std::unique_ptr<TracedScene> scene = TracedScene::build(m, triangulate(m));
+  SamplePoints points = vertex_points(m, vertex_normals(m), scene->frame());
+  std::vector<uint32_t> identity(points.size());
+  for (size_t i = 0; i < identity.size(); ++i) identity[i] = uint32_t(i);
+  const CacheOptions options;
+  const CacheContext whole(*scene, points, identity, options, whole_work(), OctreeBuild::complete);
+  const CacheContext decided(*scene, points, identity, options, whole_work(), OctreeBuild::until_decided);
+  const uint64_t limit = octree_options_deciding(decided.options, decided.cell_count, points.size()).stop_above_corners;
+  EXPECT_FALSE(whole.octree.stopped_early());
+  ASSERT_TRUE(decided.octree.stopped_early());
+  EXPECT_GT(decided.octree.distinct_corners(), limit);
+  EXPECT_LE(decided.octree.distinct_corners(), whole.octree.distinct_corners());
+  EXPECT_LT(decided.octree.box_tests(), whole.octree.box_tests());
+  const double threshold = double(options.direct_threshold) * options.direct_rays;
+  EXPECT_GT(buffer_rays_of_corners(decided.octree.distinct_corners(), decided.cell_count, decided.options.cell_rays,
+                                   points.size()),
+            threshold);
+  // With the decision off, the build never stops.
+  CacheOptions off;
+  off.direct_threshold = 0;
+  const CacheContext never(*scene, points, identity, off, whole_work(), OctreeBuild::until_decided);
+  EXPECT_FALSE(never.octree.stopped_early());
+}
+
 TEST(CacheStages, FirstRecordsAreAnIndependentSetWithinTheirRings) {
   Staged s = stage(bunny());
   const CacheContext& ctx = *s.ctx;

@@ -210,13 +210,7 @@ void fill_inspection(const CacheContext& ctx, const CacheState& s, CacheInspecti
 // armadillo's scan 226 / 127) but orders the meshes as their speed-ups do
 // (docs/cache.md; Cache.WhereSharingCannotPayThePointsAreBakedByMonteCarlo).
 double predict_buffer_rays(const AmbientOctree& octree, int cell_count, int cell_rays, size_t points) {
-  std::vector<uint64_t> corners;
-  corners.reserve(octree.leaves().size() * 8);
-  for (const auto& leaf : octree.leaves())
-    for (int c = 0; c < 8; ++c) corners.push_back(octree.corner_key(leaf, c));
-  std::sort(corners.begin(), corners.end());
-  corners.erase(std::unique(corners.begin(), corners.end()), corners.end());
-  return double(corners.size()) * 0.5 * double(cell_count) * double(cell_rays) / std::max<double>(1.0, double(points));
+  return buffer_rays_of_corners(octree.distinct_corners(), cell_count, cell_rays, points);
 }
 
 bool sharing_cannot_pay(const CacheOptions& clamped, double predicted_buffer_rays) {
@@ -263,7 +257,7 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
   CacheStats stats;
   stats.points = points.size();
   Stopwatch clock;
-  const CacheContext ctx(scene, points, caller_index, options, share);
+  const CacheContext ctx(scene, points, caller_index, options, share, OctreeBuild::until_decided);
   add_octree_stats(ctx.octree, stats);
   stats.predicted_buffer_rays = predict_buffer_rays(ctx.octree, ctx.cell_count, ctx.options.cell_rays, ctx.n);
   stats.seconds_octree = clock.seconds();

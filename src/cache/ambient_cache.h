@@ -97,7 +97,8 @@ struct CacheStats {
   uint64_t points_without_normal = 0;  // baked over the sphere by Monte Carlo
   // Lightmaps (the texel gather): texels computed and interpolated, and the computed texels' rays.
   // Vertex bakes baked directly by Monte Carlo (direct_threshold): the
-  // buffer rays per point predicted, and the rays traced.
+  // buffer rays per point predicted (a lower bound where the decision came
+  // before the octree was finished), and the rays traced.
   double predicted_buffer_rays = 0;
   uint64_t points_direct = 0, rays_direct = 0;
   // Texels the lazy inside test found inside geometry (their rays are in rays_texels).

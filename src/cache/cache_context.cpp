@@ -16,6 +16,21 @@ OctreeOptions octree_options_of(const CacheOptions& options) {
   return o;
 }
 
+OctreeOptions octree_options_deciding(const ResolvedCacheOptions& options, int cell_count, size_t points) {
+  OctreeOptions o = octree_options_of(options.clamped);
+  const double threshold = double(options.clamped.direct_threshold) * double(options.clamped.direct_rays);
+  if (threshold <= 0) return o;
+  // buffer_rays_of_corners(c) > threshold  <=>  c > limit
+  const double limit = threshold * double(std::max<size_t>(points, 1)) /
+                       (0.5 * double(cell_count) * double(std::max(options.cell_rays, 1)));
+  if (limit < 1.8e19) o.stop_above_corners = uint64_t(limit);
+  return o;
+}
+
+double buffer_rays_of_corners(uint64_t corners, int cell_count, int cell_rays, size_t points) {
+  return double(corners) * 0.5 * double(cell_count) * double(cell_rays) / std::max<double>(1.0, double(points));
+}
+
 namespace {
 
 float root_size_of(const AmbientOctree& octree) {
@@ -57,7 +72,7 @@ ResolvedCacheOptions resolve_cache_options(const CacheOptions& options) {
 
 CacheContext::CacheContext(const TracedScene& scene_, const SamplePoints& points_,
                            const std::vector<uint32_t>& caller_index_, const CacheOptions& options_,
-                           const WorkShare& share_)
+                           const WorkShare& share_, OctreeBuild build)
     : scene(scene_),
       frame(scene_.frame()),
       points(points_),
@@ -71,7 +86,9 @@ CacheContext::CacheContext(const TracedScene& scene_, const SamplePoints& points
       cell_count(cells.count()),
       span((R % 2 == 0 && R >= 4) ? 2 : 1),
       bvh(scene_.local_positions(), scene_.triangles()),
-      octree(points_, &bvh, octree_options_of(options.clamped)),
+      octree(points_, &bvh,
+             build == OctreeBuild::until_decided ? octree_options_deciding(options, cell_count, n)
+                                                 : octree_options_of(options.clamped)),
       root_size(root_size_of(octree)),
       shallowest_leaf(shallowest_leaf_of(octree)),
       t_far(options.bounded ? options.max_distance + 2.0f * kSqrt3 * root_size / float(1u << shallowest_leaf)

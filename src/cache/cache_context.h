@@ -44,12 +44,25 @@ ResolvedCacheOptions resolve_cache_options(const CacheOptions& options);
 
 // The octree's share of the options.
 OctreeOptions octree_options_of(const CacheOptions& options);
+// The same, with the build stopped as soon as its boxes' corners predict
+// more buffer rays than direct_threshold allows for `points` points with
+// `cell_count` cells a buffer (no limit when the threshold is off).
+OctreeOptions octree_options_deciding(const ResolvedCacheOptions& options, int cell_count, size_t points);
+// Buffer rays per point that an octree's distinct corners predict: a buffer
+// at every corner, half its cells (a hemisphere) traced with cell_rays rays.
+double buffer_rays_of_corners(uint64_t corners, int cell_count, int cell_rays, size_t points);
+
+// How far CacheContext builds the octree: whole, or only until its corners
+// predict more buffer rays than direct_threshold allows (the bake is then
+// Monte Carlo's, and the octree unfinished: octree.stopped_early()).
+enum class OctreeBuild { complete, until_decided };
 
 class CacheContext {
  public:
   // Builds the BVH and the octree (the cache's first phase).
   CacheContext(const TracedScene& scene, const SamplePoints& points, const std::vector<uint32_t>& caller_index,
-               const CacheOptions& options, const WorkShare& share = whole_work());
+               const CacheOptions& options, const WorkShare& share = whole_work(),
+               OctreeBuild build = OctreeBuild::complete);
 
   const TracedScene& scene;
   const SceneFrame& frame;

@@ -28,7 +28,7 @@ void print_cache_stats(const CacheStats& s) {
   auto percent = [points](uint64_t count) { return 100.0 * double(count) / points; };
   if (s.points_direct > 0) {  // sharing could not pay: Monte Carlo
     fmt::print(stderr,
-               "aobox cache: baked as Monte Carlo, {:.1f} rays per point: the buffers would trace about {:.0f} rays "
+               "aobox cache: baked as Monte Carlo, {:.1f} rays per point: the buffers would trace at least {:.0f} rays "
                "per point (--cache direct_threshold); octree {:.3f} s, bake {:.3f} s\n",
                per_point(s.rays_direct), s.predicted_buffer_rays, s.seconds_octree, s.seconds_fallback);
     return;
