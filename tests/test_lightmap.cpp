@@ -410,6 +410,62 @@ TEST(Lightmap, InsideGeometryTexelsAreMarkedAndFilled) {
   EXPECT_FLOAT_EQ(map.value[6], 0.5f);
 }
 
+// The cache tests texels for being inside geometry before their bake only
+// on the first lattice and near texels found inside; the others after it,
+// when they read dark. Under a strip 2 texels wide standing on the floor,
+// between two lattice columns, no texel the cache bakes reads as the inside
+// of geometry (every ray hitting the strip's back faces, about 0): those it
+// computed were found inside and filled, as Monte Carlo's test of every
+// texel finds them; those it interpolated read their corners.
+TEST(Lightmap, CacheFindsTexelsUnderThinGeometryInside) {
+  const int R = 128;  // a texel is 1/64 of the 2 x 2 floor
+  Mesh m = test::uv_floor_with_box({0.75, 0.75, -0.25}, {1.25, 1.25, 0.25});
+  // Columns 21 and 22 (centres 21.5 / 64 and 22.5 / 64), between the lattice's 20 and 24.
+  Mesh strip = test::box({21.05 / 64, 0.2, -0.1}, {22.95 / 64, 1.8, 0.2});
+  const uint32_t base = uint32_t(m.vertex_count());
+  m.positions.insert(m.positions.end(), strip.positions.begin(), strip.positions.end());
+  for (size_t f = 0; f < strip.face_count(); ++f) {
+    std::vector<uint32_t> face;
+    for (uint32_t c = strip.face_offsets[f]; c < strip.face_offsets[f + 1]; ++c)
+      face.push_back(base + strip.face_vertices[c]);
+    m.add_face(face);
+  }
+  m.corner_texcoord.resize(m.corner_count(), -1);  // the strip only occludes
+  std::string dir = test::temp_dir("lm-thin-inside");
+  BakeJob job;
+  job.input = write_uv_mesh(dir, "mesh.obj", m);
+  job.distance.value = 0.5;
+  job.lightmap.texels = R;
+  job.lightmap.padding = 0;
+  job.lightmap.coverage = true;
+  job.method = BakeMethod::cache;
+  job.cache = cache_preset("default");
+  job.output = dir + "/cache.exr";
+  const BakeSummary cache = run_bake(job);
+  job.method = BakeMethod::monte_carlo;
+  job.output = dir + "/mc.exr";
+  const BakeSummary mc = run_bake(job);
+  const LightmapFile cache_map = read_lightmap(dir + "/cache.exr"), mc_map = read_lightmap(dir + "/mc.exr");
+  ASSERT_TRUE(cache_map.has_inside_marks && mc_map.has_inside_marks);
+  size_t under = 0, found = 0;
+  for (int y = 0; y < R; ++y)
+    for (int x = 21; x <= 22; ++x) {
+      const size_t t = size_t(y) * R + size_t(x);
+      if (mc_map.map.state[t] != TexelState::filled) continue;  // not under the strip
+      ++under;
+      if (cache_map.map.state[t] == TexelState::filled) {
+        ++found;
+        continue;
+      }
+      EXPECT_GT(cache_map.map.value[t], 0.1f) << x << "," << y << ": baked from inside the strip";
+    }
+  std::printf("[lightmap] under the strip: %zu texels, %zu found inside by the cache; inside in all: cache %zu, "
+              "Monte Carlo %zu\n",
+              under, found, cache.lightmap.texels.inside_texels, mc.lightmap.texels.inside_texels);
+  EXPECT_GT(under, 150u);
+  EXPECT_GT(found, 0u);
+}
+
 TEST(Lightmap, PaddingReachesNAndInfFillsAll) {
   const int W = 40, H = 30, N = 5;
   Lightmap map(W, H);

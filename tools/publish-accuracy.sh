@@ -32,6 +32,9 @@ meshes=(
   "armadillo|meshes/armadillo.ply|"
   "human|../shared/meshes/human.obj|"
   "armadillo-sub3|meshes/armadillo.ply|--subdivide 3 --mc-rays 32,64,128,256,512,1024"
+  # A CAD assembly: assimp-testmodels' engine, 1410 touching and intersecting
+  # parts, open, with degenerate faces; sharing cannot pay there.
+  "engine|/usr/share/assimp/models/glTF2/2CylinderEngine-glTF-Binary/2CylinderEngine.glb|"
   # Lightmaps (issue 16): the cellar's own UVs (a chart per triangle), the
   # human and the FZK house laid out by --unwrap. The house is assimp-testmodels'
   # IFC exported to OBJ by assimp-utils (made once, below).

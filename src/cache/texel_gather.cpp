@@ -91,24 +91,70 @@ bool cell_too_large(int x0, int y0, int s, const TexelImage& image) {
   return false;
 }
 
-// Leaves out of `texels` those the grid's inside test finds inside geometry
-// (marked kFoundInside); test_rays[i]: the rays it traced at texels[i].
-std::vector<uint32_t> drop_inside_texels(const TexelGrid& grid, const std::vector<uint32_t>& texels, TexelImage& image,
-                                         std::vector<uint16_t>& test_rays, TexelGatherStats& stats) {
-  test_rays.assign(texels.size(), 0);
-  if (!grid.inside_test || texels.empty()) return texels;
-  std::vector<uint32_t> covered(texels.size());
-  for (size_t i = 0; i < texels.size(); ++i) covered[i] = uint32_t((*grid.slot)[texels[i]]);
-  InsideTestResult test = grid.inside_test(covered);
-  test_rays = std::move(test.rays);
-  std::vector<uint32_t> outside;
-  for (size_t i = 0; i < texels.size(); ++i) {
-    stats.rays += test_rays[i];
-    if (test.inside[i])
-      image.state[texels[i]] = kFoundInside;
-    else
-      outside.push_back(texels[i]);
+// Which texels to compute go through the inside test first: all of them
+// (the first lattice), or only those near a texel it found inside.
+enum class InsideTests { every_texel, near_found_inside };
+
+// A texel is tested before its bake, after the first lattice, only within
+// this many texels (the default lattice step) of one found inside; the
+// others are tested after it, and only when they read below
+// kInsideBelow: a texel inside geometry has most of its rays hit its back
+// faces. So geometry narrower than the lattice, with no lattice texel under
+// it, still has its texels found inside, after a bake. On the house this
+// leaves out the tests of most computed texels, about a third of its bake
+// (docs/lightmaps.md).
+constexpr int kInsideReach = 4;
+constexpr float kInsideBelow = 0.1f;
+
+bool near_found_inside(const TexelImage& image, uint32_t t) {
+  const int x = int(t % uint32_t(image.width)), y = int(t / uint32_t(image.width));
+  for (int yy = std::max(0, y - kInsideReach); yy <= std::min(image.height - 1, y + kInsideReach); ++yy)
+    for (int xx = std::max(0, x - kInsideReach); xx <= std::min(image.width - 1, x + kInsideReach); ++xx)
+      if (image.state[image.index(xx, yy)] == kFoundInside) return true;
+  return false;
+}
+
+// Runs the grid's inside test on texels[i] for the i listed in `tested`:
+// marks those inside kFoundInside and adds the rays to test_rays[i].
+// Returns per texel whether it was found inside.
+std::vector<uint8_t> test_inside(const TexelGrid& grid, const std::vector<uint32_t>& texels,
+                                 const std::vector<size_t>& tested, TexelImage& image,
+                                 std::vector<uint16_t>& test_rays, TexelGatherStats& stats) {
+  std::vector<uint8_t> inside(texels.size(), 0);
+  if (tested.empty()) return inside;
+  std::vector<uint32_t> covered(tested.size());
+  for (size_t j = 0; j < tested.size(); ++j) covered[j] = uint32_t((*grid.slot)[texels[tested[j]]]);
+  const InsideTestResult test = grid.inside_test(covered);
+  for (size_t j = 0; j < tested.size(); ++j) {
+    test_rays[tested[j]] = uint16_t(test_rays[tested[j]] + test.rays[j]);
+    stats.rays += test.rays[j];
+    if (!test.inside[j]) continue;
+    inside[tested[j]] = 1;
+    image.state[texels[tested[j]]] = kFoundInside;
   }
+  return inside;
+}
+
+// Leaves out of `texels` those the grid's inside test finds inside geometry
+// (marked kFoundInside); test_rays[i]: the rays it traced at texels[i];
+// untested[i]: 1 where the test was left for after the bake.
+std::vector<uint32_t> drop_inside_texels(const TexelGrid& grid, const std::vector<uint32_t>& texels, InsideTests tests,
+                                         TexelImage& image, std::vector<uint16_t>& test_rays,
+                                         std::vector<uint8_t>& untested, TexelGatherStats& stats) {
+  test_rays.assign(texels.size(), 0);
+  untested.assign(texels.size(), 0);
+  if (!grid.inside_test || texels.empty()) return texels;
+  std::vector<size_t> tested;  // indices into texels
+  for (size_t i = 0; i < texels.size(); ++i) {
+    if (tests == InsideTests::every_texel || near_found_inside(image, texels[i]))
+      tested.push_back(i);
+    else
+      untested[i] = 1;
+  }
+  const std::vector<uint8_t> inside = test_inside(grid, texels, tested, image, test_rays, stats);
+  std::vector<uint32_t> outside;
+  for (size_t i = 0; i < texels.size(); ++i)
+    if (!inside[i]) outside.push_back(texels[i]);
   return outside;
 }
 
@@ -116,10 +162,11 @@ std::vector<uint32_t> drop_inside_texels(const TexelGrid& grid, const std::vecto
 // but those inside geometry. Returns the inside test's rays per texel.
 std::vector<uint16_t> compute_texels_here(const TracedScene& scene, const SamplePoints& points, const TexelGrid& grid,
                                           const TexelGatherOptions& options, const std::vector<uint32_t>& requested,
-                                          TexelImage& image, std::vector<float>& sample_values,
+                                          InsideTests tests, TexelImage& image, std::vector<float>& sample_values,
                                           TexelGatherStats& stats) {
   std::vector<uint16_t> test_rays;
-  const std::vector<uint32_t> texels = drop_inside_texels(grid, requested, image, test_rays, stats);
+  std::vector<uint8_t> untested;
+  const std::vector<uint32_t> texels = drop_inside_texels(grid, requested, tests, image, test_rays, untested, stats);
   if (texels.empty()) return test_rays;
   const size_t K = grid.samples_per_texel;
   std::vector<uint32_t> subset;
@@ -142,6 +189,11 @@ std::vector<uint16_t> compute_texels_here(const TracedScene& scene, const Sample
     image.value[texels[i]] = float(sum / double(K));
     image.state[texels[i]] = kComputed;
   }
+  std::vector<size_t> dark_untested;
+  for (size_t i = 0; i < requested.size(); ++i)
+    if (untested[i] && image.state[requested[i]] == kComputed && image.value[requested[i]] < kInsideBelow)
+      dark_untested.push_back(i);
+  test_inside(grid, requested, dark_untested, image, test_rays, stats);
   return test_rays;
 }
 
@@ -192,18 +244,18 @@ void unpack_texels(const TexelGrid& grid, const TexelGatherOptions& options, con
 // Computes the listed texels: split among MPI ranks (each texel's value
 // depends only on its samples' indices and the seed) and exchanged.
 void compute_texels(const TracedScene& scene, const SamplePoints& points, const TexelGrid& grid,
-                    const TexelGatherOptions& options, const std::vector<uint32_t>& requested, TexelImage& image,
-                    std::vector<float>& sample_values, TexelGatherStats& stats) {
+                    const TexelGatherOptions& options, const std::vector<uint32_t>& requested, InsideTests tests,
+                    TexelImage& image, std::vector<float>& sample_values, TexelGatherStats& stats) {
   const WorkShare& share = options.share ? *options.share : whole_work();
   if (!share.exchanges()) {
-    compute_texels_here(scene, points, grid, options, requested, image, sample_values, stats);
+    compute_texels_here(scene, points, grid, options, requested, tests, image, sample_values, stats);
     return;
   }
   const auto [begin, end] = share.range(requested.size());
   const std::vector<uint32_t> mine(requested.begin() + long(begin), requested.begin() + long(end));
   TexelGatherStats mine_stats;
   const std::vector<uint16_t> test_rays =
-      compute_texels_here(scene, points, grid, options, mine, image, sample_values, mine_stats);
+      compute_texels_here(scene, points, grid, options, mine, tests, image, sample_values, mine_stats);
   const size_t K = grid.samples_per_texel;
   std::vector<float> packed = pack_texel_slice(requested, begin, end, test_rays, image, sample_values, K);
   exchange_slices(share, packed, begin * (K + 1), end * (K + 1));
@@ -535,17 +587,17 @@ std::vector<float> bake_texels_adaptively(const TracedScene& scene, const TexelG
   std::sort(first.begin(), first.end());
   first.erase(std::unique(first.begin(), first.end()), first.end());
   ProgressCounter counter(progress, "texels", size_t(std::log2(double(step))) + 2);
-  compute_texels(scene, points, grid, options, first, image, sample_values, stats);
+  compute_texels(scene, points, grid, options, first, InsideTests::every_texel, image, sample_values, stats);
   stats.computed_per_step.push_back(first.size());
   for (int s = step; s >= 2; s /= 2) {
     std::vector<uint32_t> centres = centres_to_check(options, cells, s, image);
-    compute_texels(scene, points, grid, options, centres, image, sample_values, stats);
+    compute_texels(scene, points, grid, options, centres, InsideTests::near_found_inside, image, sample_values, stats);
     std::vector<std::pair<int, int>> split = interpolate_cells(points, options, cells, s, image);
     // Before the last level computes every texel left, the chart borders try their mesh neighbours.
     if (s == 2) fill_from_neighbours(points, options, image);
     if (s == 2) fill_with_probes(scene, points, grid, options, image, stats);
     std::vector<uint32_t> next = lattice_texels(image, split, s / 2);
-    compute_texels(scene, points, grid, options, next, image, sample_values, stats);
+    compute_texels(scene, points, grid, options, next, InsideTests::near_found_inside, image, sample_values, stats);
     stats.computed_per_step.push_back(centres.size() + next.size());
     cells = child_cells(split, s / 2, image);
     counter.add(1);
@@ -557,7 +609,7 @@ std::vector<float> bake_texels_adaptively(const TracedScene& scene, const TexelG
   for (size_t t = 0; t < image.state.size(); ++t)
     if (image.state[t] == kUnknown) rest.push_back(uint32_t(t));
   rest = texels_of_shard(grid, options, std::move(rest));
-  compute_texels(scene, points, grid, options, rest, image, sample_values, stats);
+  compute_texels(scene, points, grid, options, rest, InsideTests::near_found_inside, image, sample_values, stats);
   stats.computed_per_step.back() += rest.size();
   counter.add(1);
   for (size_t t = 0; t < image.state.size(); ++t) {
