@@ -355,15 +355,7 @@ TEST(Lightmap, InsideGeometryTexelsAreMarkedAndFilled) {
   const int R = 64;
   Mesh m = test::uv_plane(8);
   for (Vec3d& p : m.positions) p = p * 2.0;
-  Mesh cube = test::box({0.75, 0.75, -0.25}, {1.25, 1.25, 0.25});
-  uint32_t base = uint32_t(m.vertex_count());
-  m.positions.insert(m.positions.end(), cube.positions.begin(), cube.positions.end());
-  for (size_t f = 0; f < cube.face_count(); ++f) {
-    std::vector<uint32_t> face;
-    for (uint32_t c = cube.face_offsets[f]; c < cube.face_offsets[f + 1]; ++c)
-      face.push_back(base + cube.face_vertices[c]);
-    m.add_face(face);
-  }
+  test::append(m, test::box({0.75, 0.75, -0.25}, {1.25, 1.25, 0.25}));
   m.corner_texcoord.resize(m.corner_count(), -1);  // the box has no UVs: it only occludes
   std::unique_ptr<TracedScene> scene = TracedScene::build(m, triangulate(m));
   TexelOptions to;
@@ -421,15 +413,7 @@ TEST(Lightmap, CacheFindsTexelsUnderThinGeometryInside) {
   const int R = 128;  // a texel is 1/64 of the 2 x 2 floor
   Mesh m = test::uv_floor_with_box({0.75, 0.75, -0.25}, {1.25, 1.25, 0.25});
   // Columns 21 and 22 (centres 21.5 / 64 and 22.5 / 64), between the lattice's 20 and 24.
-  Mesh strip = test::box({21.05 / 64, 0.2, -0.1}, {22.95 / 64, 1.8, 0.2});
-  const uint32_t base = uint32_t(m.vertex_count());
-  m.positions.insert(m.positions.end(), strip.positions.begin(), strip.positions.end());
-  for (size_t f = 0; f < strip.face_count(); ++f) {
-    std::vector<uint32_t> face;
-    for (uint32_t c = strip.face_offsets[f]; c < strip.face_offsets[f + 1]; ++c)
-      face.push_back(base + strip.face_vertices[c]);
-    m.add_face(face);
-  }
+  test::append(m, test::box({21.05 / 64, 0.2, -0.1}, {22.95 / 64, 1.8, 0.2}));
   m.corner_texcoord.resize(m.corner_count(), -1);  // the strip only occludes
   std::string dir = test::temp_dir("lm-thin-inside");
   BakeJob job;

@@ -55,6 +55,7 @@ struct BakeSetup {
   const std::vector<Vec3f>* normals = nullptr;       // default: vertex_normals(mesh)
   const std::vector<uint32_t>* mc_subset = nullptr;  // Monte Carlo on these points only (large scenes)
   bool repeat_at_two_threads = true;                 // the "same result twice" run (skipped on the largest scene)
+  bool boxes = false;  // the cache's boxes under test: no direct decision (direct_threshold 0)
 };
 
 struct Bakes {
@@ -85,6 +86,7 @@ Bakes bake_both(const Mesh& mesh, const BakeSetup& setup = {}) {
   CacheOptions cache = cache_preset("default");
   cache.seed = setup.seed;
   cache.max_distance = setup.max_distance;
+  if (setup.boxes) cache.direct_threshold = 0;
   auto run = [&](int threads, std::vector<float>& m, std::vector<float>& c, CacheStats& stats) {
     ThreadLimit limit(threads);
     m = bake_monte_carlo(*b.scene, b.scene->frame(), b.points, mc, {}, nullptr, setup.mc_subset);
@@ -997,7 +999,11 @@ TEST(Stability, OctreeDepthStaysBoundedOnMicroscopicFeatures) {
     m.positions.push_back({1e-9 * std::cos(t), 1e-9 * std::sin(t), 0});
   }
   for (uint32_t k = 0; k < 6; ++k) m.add_face({centre, first + k, first + (k + 1) % 6});
-  Bakes b = bake_both(m);
+  // The octree is under test: the decision would bake this plane of 87
+  // points by Monte Carlo before the octree is finished.
+  BakeSetup setup;
+  setup.boxes = true;
+  Bakes b = bake_both(m, setup);
   report_stats("micro cluster", b.stats);
   EXPECT_EQ(b.stats.max_depth, kMaxOctreeDepth) << "the cluster should have reached the depth bound";
   std::vector<uint32_t> all = all_points(m.vertex_count());

@@ -307,9 +307,10 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
 
 // The decision of direct_threshold, taken before anything is built where
 // the octree's size rule alone (no BVH, no box test, no reordering of the
-// points) already predicts more buffer rays than sharing can pay for: its
-// leaves are a subset of the full octree's, so its prediction is a lower
-// bound of the full one (bunny00 and the human decide here). Returns false,
+// points) already settles it. Every box of the size rule holds at least one
+// box of the full octree, which refines it further, so the count of its
+// boxes is a lower bound of the full octree's distinct corners (the count
+// of its corners is not: AmbientOctree::stop_above_corners). Returns false,
 // having changed nothing, otherwise.
 bool bake_directly_before_building(const TracedScene& scene, const SamplePoints& points, const CacheOptions& options,
                                    const WorkShare& share, const ProgressCallback& progress, std::vector<float>& values,
@@ -318,9 +319,10 @@ bool bake_directly_before_building(const TracedScene& scene, const SamplePoints&
   const ResolvedCacheOptions resolved = resolve_cache_options(options);  // what CacheContext would hold
   const CacheOptions& clamped = resolved.clamped;
   if (clamped.direct_threshold <= 0) return false;
-  const AmbientOctree sizes_only(points, nullptr, octree_options_of(clamped));
-  const double lower_bound =
-      predict_buffer_rays(sizes_only, CubeCells(clamped.buffer_resolution).count(), resolved.cell_rays, points.size());
+  const int cell_count = CubeCells(clamped.buffer_resolution).count();
+  const AmbientOctree sizes_only(points, nullptr, octree_options_deciding(resolved, cell_count, points.size()));
+  const uint64_t boxes = sizes_only.stopped_early() ? sizes_only.distinct_corners() : sizes_only.leaves().size();
+  const double lower_bound = buffer_rays_of_corners(boxes, cell_count, resolved.cell_rays, points.size());
   if (!sharing_cannot_pay(clamped, lower_bound)) return false;
   stats.points = points.size();
   add_octree_stats(sizes_only, stats);

@@ -69,7 +69,6 @@ AmbientOctree::AmbientOctree(const SamplePoints& points, const TriangleBvh* bvh,
   };
   std::vector<Node> level{{0, uint32_t(keyed.size()), 0, 0, 0, 0}};
   std::atomic<uint64_t> tests{0};
-  size_t checked_frontier = 0;
   while (!level.empty()) {
     std::vector<std::vector<Node>> children(level.size());
     std::vector<uint8_t> is_leaf(level.size(), 0);
@@ -128,35 +127,24 @@ AmbientOctree::AmbientOctree(const SamplePoints& points, const TriangleBvh* bvh,
       next.insert(next.end(), children[ni].begin(), children[ni].end());
     }
     level.swap(next);
-    // The check costs a sort of the frontier's corners: only once the
-    // frontier has doubled since the last one.
-    const size_t frontier = leaves_.size() + level.size();
-    if (options.stop_above_corners != UINT64_MAX && !level.empty() && frontier >= 2 * checked_frontier) {
-      checked_frontier = frontier;
-      std::vector<Leaf> boxes = leaves_;
-      for (const Node& node : level) boxes.push_back({node.x, node.y, node.z, node.depth});
-      const uint64_t corners = distinct_corners_of(boxes);
-      if (corners > options.stop_above_corners) {
-        stopped_early_ = true;
-        corners_at_stop_ = corners;
-        break;
-      }
+    const uint64_t boxes = leaves_.size() + level.size();
+    if (!level.empty() && boxes > options.stop_above_corners) {
+      stopped_early_ = true;
+      corners_at_stop_ = boxes;
+      break;
     }
   }
   box_tests_ = tests.load();
 }
 
-uint64_t AmbientOctree::distinct_corners_of(const std::vector<Leaf>& boxes) const {
+uint64_t AmbientOctree::distinct_corners() const {
+  if (stopped_early_) return corners_at_stop_;
   std::vector<uint64_t> corners;
-  corners.reserve(boxes.size() * 8);
-  for (const Leaf& box : boxes)
-    for (int c = 0; c < 8; ++c) corners.push_back(corner_key(box, c));
+  corners.reserve(leaves_.size() * 8);
+  for (const Leaf& leaf : leaves_)
+    for (int c = 0; c < 8; ++c) corners.push_back(corner_key(leaf, c));
   tbb::parallel_sort(corners.begin(), corners.end());
   return uint64_t(std::unique(corners.begin(), corners.end()) - corners.begin());
-}
-
-uint64_t AmbientOctree::distinct_corners() const {
-  return stopped_early_ ? corners_at_stop_ : distinct_corners_of(leaves_);
 }
 
 Box3f AmbientOctree::leaf_box(const Leaf& leaf) const {

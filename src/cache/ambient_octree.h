@@ -14,10 +14,13 @@ struct OctreeOptions {
   float box_size = 8.0f;           // k: refine while the edge > k x local spacing
   float refine_tolerance = 0.05f;  // multi-surface test tolerance, x box size
   float refine_facing = 0.0f;      // ... counting only surfaces whose normal n' has n'.n < this
-  // The build stops once the boxes' distinct corners (of the leaves so far
-  // and the nodes still to refine) exceed this: refining only adds corners,
-  // so the finished octree would have more. The cache's direct decision
-  // needs no more than that (ambient_cache.cpp).
+  // The build stops once its boxes (the leaves so far and the nodes still
+  // to refine) outnumber this. Every such box holds at least one leaf of the
+  // finished octree, and distinct leaves have distinct lowest corners, so
+  // their count is a lower bound of its distinct corners (the corners of
+  // the boxes are not one: a box's corner may lie in none of its children,
+  // since children without points are never made). The cache's direct
+  // decision needs no more than that (ambient_cache.cpp).
   uint64_t stop_above_corners = UINT64_MAX;
 };
 
@@ -50,13 +53,12 @@ class AmbientOctree {
   Vec3f corner_position(uint64_t key) const;
   uint64_t box_tests() const { return box_tests_; }
   // Whether the build stopped at OctreeOptions::stop_above_corners: the
-  // leaves are then incomplete, and distinct_corners() a lower bound of the
-  // finished octree's.
+  // leaves are then incomplete, and distinct_corners() the lower bound it
+  // stopped at (the boxes' count), not the corners themselves.
   bool stopped_early() const { return stopped_early_; }
   uint64_t distinct_corners() const;
 
  private:
-  uint64_t distinct_corners_of(const std::vector<Leaf>& boxes) const;
 
   Vec3f root_lo_;
   float root_size_ = 1.0f;
