@@ -33,16 +33,21 @@ class Distribute : public ::testing::Test {
   static bool same_bytes(const std::string& a, const std::string& b) {
     return std::system(("cmp " + a + " " + b).c_str()) == 0;
   }
-  // The single-process bake of `args` to `name`, then `ranks` MPI ranks' bake, compared.
+  static uint64_t rays_traced(const std::string& report) {
+    return nlohmann::json::parse(aobox::test::slurp(report)).at("rays_traced").get<uint64_t>();
+  }
+  // The single-process bake of `args` to `name`, then `ranks` MPI ranks'
+  // bake, compared: the bytes, and the rays the reports count.
   void expect_ranks_match(const std::string& args, const std::string& name, std::initializer_list<int> rank_counts) {
-    const std::string one = dir + "/one_" + name;
-    CliRun r = run("bake " + args + " -q -o " + one);
+    const std::string one = dir + "/one_" + name, one_report = dir + "/one_" + name + ".json";
+    CliRun r = run("bake " + args + " -q -o " + one + " --report " + one_report);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     for (int n : rank_counts) {
-      const std::string out = dir + "/ranks" + std::to_string(n) + "_" + name;
-      CliRun m = mpi(n, "bake " + args + " -q --threads 1 -o " + out);
+      const std::string out = dir + "/ranks" + std::to_string(n) + "_" + name, report = out + ".json";
+      CliRun m = mpi(n, "bake " + args + " -q --threads 1 -o " + out + " --report " + report);
       ASSERT_EQ(m.exit_code, 0) << m.err;
       EXPECT_TRUE(same_bytes(one, out)) << n << " ranks: " << args;
+      EXPECT_EQ(rays_traced(report), rays_traced(one_report)) << n << " ranks: " << args;
     }
   }
   // --shard i/N for every i, merged, compared with the single-process bake.
@@ -95,7 +100,7 @@ TEST_F(Distribute, MpiRanksBakeTheBytesOfOneProcessCacheDirect) {
 TEST_F(Distribute, MpiRanksBakeTheBytesOfOneProcessLightmaps) {
   SKIP_WITHOUT_MPI();
   expect_ranks_match(cellar + " --texels 64 --rays 16", "mc.exr", {2, 3});
-  expect_ranks_match(cellar + " --texels 64 --method cache", "cache.exr", {2, 3});
+  expect_ranks_match(cellar + " --texels 256 --distance 10% --method cache", "cache.exr", {2, 3});
 }
 
 TEST_F(Distribute, MpiReportCountsEachRanksPoints) {

@@ -158,17 +158,29 @@ std::vector<uint32_t> drop_inside_texels(const TexelGrid& grid, const std::vecto
   return outside;
 }
 
+// The rays traced at each requested texel: its inside tests', and its
+// samples' Monte Carlo rays unless the test before its bake found it inside.
+std::vector<uint32_t> rays_at_texels(const std::vector<uint32_t>& requested, const std::vector<uint16_t>& test_rays,
+                                     const std::vector<uint8_t>& baked, uint64_t rays_per_texel) {
+  std::vector<uint32_t> rays(requested.size());
+  for (size_t i = 0; i < requested.size(); ++i) rays[i] = test_rays[i] + (baked[i] ? uint32_t(rays_per_texel) : 0u);
+  return rays;
+}
+
 // Computes the listed texels (all their samples) with the Monte Carlo baker,
-// but those inside geometry. Returns the inside test's rays per texel.
-std::vector<uint16_t> compute_texels_here(const TracedScene& scene, const SamplePoints& points, const TexelGrid& grid,
+// but those inside geometry. Returns the rays traced at each.
+std::vector<uint32_t> compute_texels_here(const TracedScene& scene, const SamplePoints& points, const TexelGrid& grid,
                                           const TexelGatherOptions& options, const std::vector<uint32_t>& requested,
                                           InsideTests tests, TexelImage& image, std::vector<float>& sample_values,
                                           TexelGatherStats& stats) {
   std::vector<uint16_t> test_rays;
   std::vector<uint8_t> untested;
   const std::vector<uint32_t> texels = drop_inside_texels(grid, requested, tests, image, test_rays, untested, stats);
-  if (texels.empty()) return test_rays;
   const size_t K = grid.samples_per_texel;
+  std::vector<uint8_t> baked(requested.size());
+  for (size_t i = 0; i < requested.size(); ++i) baked[i] = image.state[requested[i]] != kFoundInside;
+  const uint64_t rays_per_texel = uint64_t(K) * std::max<uint32_t>(options.rays, 1);
+  if (texels.empty()) return rays_at_texels(requested, test_rays, baked, rays_per_texel);
   std::vector<uint32_t> subset;
   subset.reserve(texels.size() * K);
   for (uint32_t t : texels)
@@ -194,20 +206,20 @@ std::vector<uint16_t> compute_texels_here(const TracedScene& scene, const Sample
     if (untested[i] && image.state[requested[i]] == kComputed && image.value[requested[i]] < kInsideBelow)
       dark_untested.push_back(i);
   test_inside(grid, requested, dark_untested, image, test_rays, stats);
-  return test_rays;
+  return rays_at_texels(requested, test_rays, baked, rays_per_texel);
 }
 
 // A rank's slice [begin, end) of `requested`, exchanged: per texel a header,
-// 1 when computed (0: found inside geometry) plus twice the rays its inside
-// test traced, and its samples' values.
+// 1 when computed (0: found inside geometry) plus twice the rays traced at
+// it (exact in a float up to 2^23 rays), and its samples' values.
 std::vector<float> pack_texel_slice(const std::vector<uint32_t>& requested, size_t begin, size_t end,
-                                    const std::vector<uint16_t>& test_rays, const TexelImage& image,
+                                    const std::vector<uint32_t>& rays_at, const TexelImage& image,
                                     const std::vector<float>& sample_values, size_t K) {
   std::vector<float> packed(requested.size() * (K + 1), 0.0f);
   for (size_t i = begin; i < end; ++i) {
     const uint32_t t = requested[i];
     const bool computed = image.state[t] == kComputed;
-    packed[i * (K + 1)] = float((computed ? 1 : 0) + 2 * int(test_rays[i - begin]));
+    packed[i * (K + 1)] = float((computed ? 1 : 0) + 2 * double(rays_at[i - begin]));
     if (computed)
       for (size_t k = 0; k < K; ++k) packed[i * (K + 1) + 1 + k] = sample_values[image.first_sample[t] + k];
   }
@@ -216,14 +228,12 @@ std::vector<float> pack_texel_slice(const std::vector<uint32_t>& requested, size
 
 // The texels of `requested` as compute_texels_here leaves them on one process,
 // from every rank's packed slice: the same states, values and rays.
-void unpack_texels(const TexelGrid& grid, const TexelGatherOptions& options, const std::vector<uint32_t>& requested,
-                   const std::vector<float>& packed, TexelImage& image, std::vector<float>& sample_values,
-                   TexelGatherStats& stats) {
+void unpack_texels(const TexelGrid& grid, const std::vector<uint32_t>& requested, const std::vector<float>& packed,
+                   TexelImage& image, std::vector<float>& sample_values, TexelGatherStats& stats) {
   const size_t K = grid.samples_per_texel;
-  uint64_t outside = 0;
   for (size_t i = 0; i < requested.size(); ++i) {
     const uint32_t t = requested[i];
-    const int header = int(packed[i * (K + 1)]);
+    const int64_t header = int64_t(packed[i * (K + 1)]);
     stats.rays += uint64_t(header >> 1);
     if ((header & 1) == 0) {
       image.state[t] = kFoundInside;
@@ -236,9 +246,7 @@ void unpack_texels(const TexelGrid& grid, const TexelGatherOptions& options, con
     }
     image.value[t] = float(sum / double(K));
     image.state[t] = kComputed;
-    ++outside;
   }
-  stats.rays += outside * K * std::max<uint32_t>(options.rays, 1);
 }
 
 // Computes the listed texels: split among MPI ranks (each texel's value
@@ -254,12 +262,12 @@ void compute_texels(const TracedScene& scene, const SamplePoints& points, const 
   const auto [begin, end] = share.range(requested.size());
   const std::vector<uint32_t> mine(requested.begin() + long(begin), requested.begin() + long(end));
   TexelGatherStats mine_stats;
-  const std::vector<uint16_t> test_rays =
+  const std::vector<uint32_t> rays_at =
       compute_texels_here(scene, points, grid, options, mine, tests, image, sample_values, mine_stats);
   const size_t K = grid.samples_per_texel;
-  std::vector<float> packed = pack_texel_slice(requested, begin, end, test_rays, image, sample_values, K);
+  std::vector<float> packed = pack_texel_slice(requested, begin, end, rays_at, image, sample_values, K);
   exchange_slices(share, packed, begin * (K + 1), end * (K + 1));
-  unpack_texels(grid, options, requested, packed, image, sample_values, stats);
+  unpack_texels(grid, requested, packed, image, sample_values, stats);
 }
 
 // A shard's final pass: only the texels of its range of the covered texels.
@@ -526,6 +534,22 @@ uint64_t fill_from_neighbours(const SamplePoints& points, const TexelGatherOptio
 constexpr uint32_t kProbeRays = 16;
 constexpr float kProbeTolerance = 0.15f;
 
+// The probes' Monte Carlo values, one per listed sample: MPI ranks split the
+// list and exchange their slices (a probe's value depends only on its
+// sample's index and the seed).
+std::vector<float> trace_probes(const TracedScene& scene, const SamplePoints& points, const MonteCarloOptions& mc,
+                                const std::vector<uint32_t>& samples, const TexelGatherOptions& options) {
+  const WorkShare& share = options.share ? *options.share : whole_work();
+  if (!share.exchanges()) return bake_monte_carlo(scene, scene.frame(), points, mc, {}, nullptr, &samples);
+  const auto [begin, end] = share.range(samples.size());
+  const std::vector<uint32_t> mine(samples.begin() + long(begin), samples.begin() + long(end));
+  const std::vector<float> values = bake_monte_carlo(scene, scene.frame(), points, mc, {}, nullptr, &mine);
+  std::vector<float> probe(samples.size(), 0.0f);
+  std::copy(values.begin(), values.end(), probe.begin() + long(begin));
+  exchange_slices(share, probe, begin, end);
+  return probe;
+}
+
 // Estimates every unknown texel it can, probes the estimates (in one Monte
 // Carlo batch, seeded apart from the computed texels), and keeps those the
 // probe confirms. Returns the texels filled.
@@ -543,9 +567,8 @@ uint64_t fill_with_probes(const TracedScene& scene, const SamplePoints& points, 
   mc.rays = kProbeRays;
   mc.seed = options.seed ^ 0x9e3779b97f4a7c15ull;  // directions apart from the texel's own computation
   mc.max_distance = options.max_distance;
-  MonteCarloStats mc_stats;
-  const std::vector<float> probe = bake_monte_carlo(scene, scene.frame(), points, mc, {}, &mc_stats, &probe_samples);
-  stats.rays += mc_stats.rays_traced;
+  const std::vector<float> probe = trace_probes(scene, points, mc, probe_samples, options);
+  stats.rays += uint64_t(probe_samples.size()) * kProbeRays;
   uint64_t filled = 0;
   for (size_t i = 0; i < candidates.size(); ++i) {
     const uint32_t t = candidates[i];
