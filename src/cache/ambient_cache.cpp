@@ -307,11 +307,15 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
 
 // The decision of direct_threshold, taken before anything is built where
 // the octree's size rule alone (no BVH, no box test, no reordering of the
-// points) already settles it. Every box of the size rule holds at least one
-// box of the full octree, which refines it further, so the count of its
-// boxes is a lower bound of the full octree's distinct corners (the count
-// of its corners is not: AmbientOctree::stop_above_corners). Returns false,
-// having changed nothing, otherwise.
+// points) already settles it. The full octree refines the size rule's
+// boxes, and a refined box nearly always has more corners than it lost
+// (each child brings corners on the box's edges, faces and inside), so the
+// size rule's corners are taken as a lower bound of the full octree's. Not
+// a strict one: a corner of a box may lie in none of its children (those
+// without points are never made), and a smaller neighbour may share the
+// new ones. A wrong call costs speed only: the bake is then Monte Carlo's
+// at direct_rays, as `--method mc` gives it (bunny00, human and the engine
+// decide here). Returns false, having changed nothing, otherwise.
 bool bake_directly_before_building(const TracedScene& scene, const SamplePoints& points, const CacheOptions& options,
                                    const WorkShare& share, const ProgressCallback& progress, std::vector<float>& values,
                                    CacheStats& stats, CacheInspection* inspection) {
@@ -321,8 +325,8 @@ bool bake_directly_before_building(const TracedScene& scene, const SamplePoints&
   if (clamped.direct_threshold <= 0) return false;
   const int cell_count = CubeCells(clamped.buffer_resolution).count();
   const AmbientOctree sizes_only(points, nullptr, octree_options_deciding(resolved, cell_count, points.size()));
-  const uint64_t boxes = sizes_only.stopped_early() ? sizes_only.distinct_corners() : sizes_only.leaves().size();
-  const double lower_bound = buffer_rays_of_corners(boxes, cell_count, resolved.cell_rays, points.size());
+  const double lower_bound = buffer_rays_of_corners(sizes_only.distinct_corners(), cell_count, resolved.cell_rays,
+                                                    points.size());
   if (!sharing_cannot_pay(clamped, lower_bound)) return false;
   stats.points = points.size();
   add_octree_stats(sizes_only, stats);
