@@ -62,11 +62,14 @@ const std::vector<CacheOptionSpec> kTable = {
     {"direct_rays", "direct_rays", nullptr, 1, kMaxFallbackRays, true, 64, 256,
      "Monte Carlo rays of a lightmap's computed texel, and of every point where sharing cannot pay",
      AOBOX_CACHE_FIELD(direct_rays, uint32_t)},
-    // accurate: 0.7, since its finer buffers predict more rays per point
-    // where the boxes still win (armadillo Loop x2: 150 predicted, 1.67x
-    // Monte Carlo with the boxes against 0.95x without; Loop x3: 108, 5.6x),
-    // while the coarse meshes predict 216 (bunny00) to 1429 (human).
-    {"direct_threshold", "direct_threshold", "--direct-threshold", 0, 1000, false, kSame, 0.7,
+    // Buffer rays per point predicted (docs/cache.md) against direct_rays.
+    // accurate: 0.7 (limit 179), since its finer buffers predict more where
+    // the boxes still win (armadillo Loop x2: 150, boxes 1.67x Monte Carlo
+    // against 0.95x without; Loop x3: 108, 5.6x) and the coarse meshes
+    // predict 216 (bunny00) to 1429 (human). fast: 0.33 (limit 21), since
+    // its coarser buffers predict less: bunny00 24 (boxes 0.78x), Loop x2
+    // 18 (boxes 2.06x).
+    {"direct_threshold", "direct_threshold", "--direct-threshold", 0, 1000, false, 0.33, 0.7,
      "vertex bakes: Monte Carlo at direct_rays when the predicted buffer rays per point exceed this x direct_rays",
      AOBOX_CACHE_FIELD(direct_threshold, float)},
 };
