@@ -391,6 +391,10 @@ TEST(Lightmap, InsideGeometryTexelsAreMarkedAndFilled) {
   }
   EXPECT_EQ(tp.stats.inside_rays_traced, counted);
   EXPECT_GE(settled_at_nine, expected * 3 / 4);
+  // One ray a texel still tests (a majority of one).
+  std::vector<uint8_t> one_ray = mark_texels_inside(*scene, tp, 1, &rays);
+  EXPECT_EQ(tp.stats.inside_rays_traced, tp.texels.size());
+  EXPECT_GE(size_t(std::count(one_ray.begin(), one_ray.end(), uint8_t(1))), expected * 3 / 4);
   EXPECT_LT(counted, 16 * tp.texels.size() * 2 / 3);
 
   Lightmap map(4, 4);

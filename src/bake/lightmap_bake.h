@@ -68,7 +68,8 @@ struct LightmapSamples {
 // The cache's lightmap bake: the texel gather (cache/texel_gather.h) over
 // the samples. Fills the texel fields of `stats`. When the samples were
 // built with lazy_inside, marks the computed texels found inside geometry in
-// samples.inside (the interpolated ones lie between texels found outside).
+// samples.inside (interpolated texels are not tested: their corners read
+// as outside, by the test or by their brightness: texel_gather.cpp).
 // With a share of MPI ranks, the gather's computed texels are split among
 // them; a shard's `share_stats` gets the samples and inside texels it holds.
 struct ShareStats;

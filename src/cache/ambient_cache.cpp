@@ -46,6 +46,7 @@ std::vector<std::pair<const char*, double>> CacheStats::phase_seconds() const {
 std::map<std::string, double> CacheStats::as_map() const {
   std::map<std::string, double> m = {
       {"boxes", double(boxes)},
+      {"octree_stopped", double(octree_stopped)},
       {"max_depth", double(max_depth)},
       {"buffers", double(buffers)},
       {"buffers_inside_solid", double(buffers_inside)},
@@ -110,6 +111,7 @@ void init_state(const CacheContext& ctx, CacheState& s) {
 
 void add_octree_stats(const AmbientOctree& octree, CacheStats& stats) {
   stats.boxes = octree.leaves().size();
+  stats.octree_stopped = octree.stopped_early() ? 1 : 0;
   for (const auto& leaf : octree.leaves()) {
     if (stats.boxes_per_depth.size() <= leaf.depth) stats.boxes_per_depth.resize(leaf.depth + 1, 0);
     ++stats.boxes_per_depth[leaf.depth];
@@ -262,7 +264,9 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
   stats.predicted_buffer_rays = predict_buffer_rays(ctx.octree, ctx.cell_count, ctx.options.cell_rays, ctx.n);
   stats.seconds_octree = clock.seconds();
   const CacheOptions& o = ctx.options.clamped;
-  if (sharing_cannot_pay(o, stats.predicted_buffer_rays)) {
+  // A stopped octree is unfinished: only the direct bake may follow it
+  // (its stop and this test agree but for the rounding of a division).
+  if (ctx.octree.stopped_early() || sharing_cannot_pay(o, stats.predicted_buffer_rays)) {
     clock.restart();
     std::vector<float> values = bake_directly(ctx, o.direct_rays, stats, inspection);
     stats.seconds_fallback = clock.seconds();

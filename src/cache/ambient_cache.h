@@ -80,6 +80,9 @@ CacheOptions cache_preset(const std::string& quality);
 struct CacheStats {
   std::vector<uint64_t> boxes_per_depth;  // leaves at each octree depth
   uint64_t boxes = 0;
+  // 1 when the octree stopped before it was finished (the direct decision
+  // settled): boxes and boxes_per_depth then count its leaves so far only.
+  uint64_t octree_stopped = 0;
   uint64_t buffers = 0;         // buffers created (corners some point uses)
   uint64_t cells_traced = 0;    // buffer cells traced
   uint64_t cells_possible = 0;  // buffers x 6 R^2: what an eager cache would trace

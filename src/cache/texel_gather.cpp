@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "core/parallel.h"
 #include "core/sampling.h"
@@ -11,8 +12,9 @@ namespace aobox {
 
 namespace {
 
-// kNotBaked: outside every chart; kFoundInside: inside geometry (not baked,
-// filled by the lightmap from its neighbours).
+// kNotBaked: outside every chart; kFoundInside: inside geometry (no cell
+// reads it; filled by the lightmap from its neighbours, whether or not its
+// rays were traced before it was found so).
 enum TexelState : uint8_t { kNotBaked = 0, kUnknown = 1, kComputed = 2, kInterpolated = 3, kFoundInside = 4 };
 
 bool not_baked(uint8_t state) { return state == kNotBaked || state == kFoundInside; }
@@ -96,20 +98,25 @@ bool cell_too_large(int x0, int y0, int s, const TexelImage& image) {
 enum class InsideTests { every_texel, near_found_inside };
 
 // A texel is tested before its bake, after the first lattice, only within
-// this many texels (the default lattice step) of one found inside; the
-// others are tested after it, and only when they read below
-// kInsideBelow: a texel inside geometry has most of its rays hit its back
-// faces. So geometry narrower than the lattice, with no lattice texel under
-// it, still has its texels found inside, after a bake. On the house this
-// leaves out the tests of most computed texels, about a third of its bake
-// (docs/lightmaps.md).
-constexpr int kInsideReach = 4;
+// the lattice's step of one found inside; the others are tested after it,
+// and only when they read below kInsideBelow: a texel inside geometry has
+// most of its rays hit its back faces. So geometry narrower than the
+// lattice, with no lattice texel under it, still has its texels found
+// inside, after a bake. On the house this leaves out the tests of most
+// computed texels, about a third of its bake (docs/lightmaps.md).
 constexpr float kInsideBelow = 0.1f;
 
-bool near_found_inside(const TexelImage& image, uint32_t t) {
+// The first lattice's spacing: the largest power of 2 up to options.step.
+int lattice_step(const TexelGatherOptions& options) {
+  int step = 1;
+  while (step * 2 <= std::max(1, options.step)) step *= 2;
+  return step;
+}
+
+bool near_found_inside(const TexelImage& image, uint32_t t, int reach) {
   const int x = int(t % uint32_t(image.width)), y = int(t / uint32_t(image.width));
-  for (int yy = std::max(0, y - kInsideReach); yy <= std::min(image.height - 1, y + kInsideReach); ++yy)
-    for (int xx = std::max(0, x - kInsideReach); xx <= std::min(image.width - 1, x + kInsideReach); ++xx)
+  for (int yy = std::max(0, y - reach); yy <= std::min(image.height - 1, y + reach); ++yy)
+    for (int xx = std::max(0, x - reach); xx <= std::min(image.width - 1, x + reach); ++xx)
       if (image.state[image.index(xx, yy)] == kFoundInside) return true;
   return false;
 }
@@ -139,14 +146,14 @@ std::vector<uint8_t> test_inside(const TexelGrid& grid, const std::vector<uint32
 // (marked kFoundInside); test_rays[i]: the rays it traced at texels[i];
 // untested[i]: 1 where the test was left for after the bake.
 std::vector<uint32_t> drop_inside_texels(const TexelGrid& grid, const std::vector<uint32_t>& texels, InsideTests tests,
-                                         TexelImage& image, std::vector<uint16_t>& test_rays,
+                                         int reach, TexelImage& image, std::vector<uint16_t>& test_rays,
                                          std::vector<uint8_t>& untested, TexelGatherStats& stats) {
   test_rays.assign(texels.size(), 0);
   untested.assign(texels.size(), 0);
   if (!grid.inside_test || texels.empty()) return texels;
   std::vector<size_t> tested;  // indices into texels
   for (size_t i = 0; i < texels.size(); ++i) {
-    if (tests == InsideTests::every_texel || near_found_inside(image, texels[i]))
+    if (tests == InsideTests::every_texel || near_found_inside(image, texels[i], reach))
       tested.push_back(i);
     else
       untested[i] = 1;
@@ -175,7 +182,8 @@ std::vector<uint32_t> compute_texels_here(const TracedScene& scene, const Sample
                                           TexelGatherStats& stats) {
   std::vector<uint16_t> test_rays;
   std::vector<uint8_t> untested;
-  const std::vector<uint32_t> texels = drop_inside_texels(grid, requested, tests, image, test_rays, untested, stats);
+  const std::vector<uint32_t> texels =
+      drop_inside_texels(grid, requested, tests, lattice_step(options), image, test_rays, untested, stats);
   const size_t K = grid.samples_per_texel;
   std::vector<uint8_t> baked(requested.size());
   for (size_t i = 0; i < requested.size(); ++i) baked[i] = image.state[requested[i]] != kFoundInside;
@@ -205,23 +213,33 @@ std::vector<uint32_t> compute_texels_here(const TracedScene& scene, const Sample
   for (size_t i = 0; i < requested.size(); ++i)
     if (untested[i] && image.state[requested[i]] == kComputed && image.value[requested[i]] < kInsideBelow)
       dark_untested.push_back(i);
-  test_inside(grid, requested, dark_untested, image, test_rays, stats);
+  const std::vector<uint8_t> inside = test_inside(grid, requested, dark_untested, image, test_rays, stats);
+  // What such a texel read is dropped, so that every MPI rank holds the same.
+  for (size_t i = 0; i < requested.size(); ++i) {
+    if (!inside[i]) continue;
+    image.value[requested[i]] = 0.0f;
+    for (size_t k = 0; k < K; ++k) sample_values[image.first_sample[requested[i]] + k] = 0.0f;
+  }
   return rays_at_texels(requested, test_rays, baked, rays_per_texel);
 }
 
-// A rank's slice [begin, end) of `requested`, exchanged: per texel a header,
-// 1 when computed (0: found inside geometry) plus twice the rays traced at
-// it (exact in a float up to 2^23 rays), and its samples' values.
+// A rank's slice [begin, end) of `requested`, exchanged: per texel 1 when
+// computed (0: found inside geometry), the rays traced at it (its bits in a
+// float's place: MPI moves them unchanged), and its samples' values.
+constexpr size_t kTexelHeader = 2;
+
 std::vector<float> pack_texel_slice(const std::vector<uint32_t>& requested, size_t begin, size_t end,
                                     const std::vector<uint32_t>& rays_at, const TexelImage& image,
                                     const std::vector<float>& sample_values, size_t K) {
-  std::vector<float> packed(requested.size() * (K + 1), 0.0f);
+  const size_t width = K + kTexelHeader;
+  std::vector<float> packed(requested.size() * width, 0.0f);
   for (size_t i = begin; i < end; ++i) {
     const uint32_t t = requested[i];
     const bool computed = image.state[t] == kComputed;
-    packed[i * (K + 1)] = float((computed ? 1 : 0) + 2 * double(rays_at[i - begin]));
+    packed[i * width] = computed ? 1.0f : 0.0f;
+    std::memcpy(&packed[i * width + 1], &rays_at[i - begin], sizeof(float));
     if (computed)
-      for (size_t k = 0; k < K; ++k) packed[i * (K + 1) + 1 + k] = sample_values[image.first_sample[t] + k];
+      for (size_t k = 0; k < K; ++k) packed[i * width + kTexelHeader + k] = sample_values[image.first_sample[t] + k];
   }
   return packed;
 }
@@ -230,19 +248,20 @@ std::vector<float> pack_texel_slice(const std::vector<uint32_t>& requested, size
 // from every rank's packed slice: the same states, values and rays.
 void unpack_texels(const TexelGrid& grid, const std::vector<uint32_t>& requested, const std::vector<float>& packed,
                    TexelImage& image, std::vector<float>& sample_values, TexelGatherStats& stats) {
-  const size_t K = grid.samples_per_texel;
+  const size_t K = grid.samples_per_texel, width = K + kTexelHeader;
   for (size_t i = 0; i < requested.size(); ++i) {
     const uint32_t t = requested[i];
-    const int64_t header = int64_t(packed[i * (K + 1)]);
-    stats.rays += uint64_t(header >> 1);
-    if ((header & 1) == 0) {
+    uint32_t rays = 0;
+    std::memcpy(&rays, &packed[i * width + 1], sizeof rays);
+    stats.rays += rays;
+    if (packed[i * width] == 0.0f) {
       image.state[t] = kFoundInside;
       continue;
     }
     double sum = 0;
     for (size_t k = 0; k < K; ++k) {
-      sample_values[image.first_sample[t] + k] = packed[i * (K + 1) + 1 + k];
-      sum += packed[i * (K + 1) + 1 + k];
+      sample_values[image.first_sample[t] + k] = packed[i * width + kTexelHeader + k];
+      sum += packed[i * width + kTexelHeader + k];
     }
     image.value[t] = float(sum / double(K));
     image.state[t] = kComputed;
@@ -266,7 +285,7 @@ void compute_texels(const TracedScene& scene, const SamplePoints& points, const 
       compute_texels_here(scene, points, grid, options, mine, tests, image, sample_values, mine_stats);
   const size_t K = grid.samples_per_texel;
   std::vector<float> packed = pack_texel_slice(requested, begin, end, rays_at, image, sample_values, K);
-  exchange_slices(share, packed, begin * (K + 1), end * (K + 1));
+  exchange_slices(share, packed, begin * (K + kTexelHeader), end * (K + kTexelHeader));
   unpack_texels(grid, requested, packed, image, sample_values, stats);
 }
 
@@ -589,8 +608,7 @@ std::vector<float> bake_texels_adaptively(const TracedScene& scene, const TexelG
   TexelGatherStats stats;
   TexelImage image = make_texel_image(grid);
   std::vector<float> sample_values(points.size(), 0.0f);
-  int step = 1;
-  while (step * 2 <= std::max(1, options.step)) step *= 2;
+  const int step = lattice_step(options);
   chart_cell_limits(grid, step, image);
   // The first lattice: every cell of spacing `step` over the image.
   std::vector<std::pair<int, int>> cells;

@@ -49,8 +49,7 @@ struct TexelGatherStats {
   uint64_t texels_probed = 0;  // border texels estimated from their neighbours and probed (either outcome)
   uint64_t rays = 0;
   std::vector<uint64_t> computed_per_step;  // texels computed at step, step/2, ..., 1
-  // Covered texels (g) inside geometry, ascending: found so by the inside
-  // test, or lying in a cell whose corners and centre it found so.
+  // Covered texels (g) the inside test found inside geometry, ascending.
   std::vector<uint32_t> inside;
 };
 
@@ -68,9 +67,11 @@ struct TexelGrid {
   const std::vector<uint8_t>* inside = nullptr;   // per g: inside geometry, not baked
   size_t samples_per_texel = 1;                   // the samples of baked texel g are consecutive, in g order
   const std::vector<uint32_t>* chart = nullptr;   // per g: its chart (small charts interpolate smaller cells)
-  // When set, the texels to compute are first tested with it (covered texel
+  // When set, the texels to compute are tested with it (covered texel
   // indices g in; out, per texel, 1 = inside geometry and the rays it
-  // traced): those inside are not baked, and no cell reads them.
+  // traced): on the first lattice and near a texel found inside before
+  // their bake, the others after it when they read dark. No cell reads a
+  // texel found inside.
   std::function<InsideTestResult(const std::vector<uint32_t>&)> inside_test;
 };
 

@@ -567,7 +567,7 @@ bool texel_inside(const TracedScene& scene, const std::vector<Vec3f>& front, std
   const size_t rays = batch.size(), majority = rays / 2 + 1;
   size_t done = 0, back = 0;
   while (back < majority && back + (rays - done) >= majority) {
-    const size_t chunk = done == 0 ? rays / 2 : std::min(rays - done, majority - back);
+    const size_t chunk = done == 0 ? std::max<size_t>(rays / 2, 1) : std::min(rays - done, majority - back);
     if (chunk == 0) break;
     back += size_t(back_face_hits(scene, front, batch.data() + done, chunk, t_hit, hit));
     done += chunk;
@@ -580,6 +580,7 @@ bool texel_inside(const TracedScene& scene, const std::vector<Vec3f>& front, std
 
 std::vector<uint8_t> mark_texels_inside(const TracedScene& scene, TexelPoints& tp, int rays,
                                         std::vector<uint16_t>* rays_per_texel) {
+  if (rays > 65535) throw Error(ErrorCode::internal, "inside test: more than 65535 rays per texel");
   const std::vector<Vec3f>& front = tp.triangle_normal;
   const size_t N = tp.texels.size(), K = tp.samples_per_texel();
   std::vector<uint8_t> inside(N, 0);
