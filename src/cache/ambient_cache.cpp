@@ -216,8 +216,8 @@ double predict_buffer_rays(const AmbientOctree& octree, int cell_count, int cell
 }
 
 bool sharing_cannot_pay(const CacheOptions& clamped, double predicted_buffer_rays) {
-  return clamped.direct_threshold > 0 &&
-         predicted_buffer_rays > double(clamped.direct_threshold) * double(clamped.direct_rays);
+  const double limit = direct_limit_rays(clamped);
+  return limit > 0 && predicted_buffer_rays > limit;
 }
 
 // What the cache view shows of a direct bake: the boxes the decision saw,
@@ -326,7 +326,7 @@ bool bake_directly_before_building(const TracedScene& scene, const SamplePoints&
   Stopwatch clock;
   const ResolvedCacheOptions resolved = resolve_cache_options(options);  // what CacheContext would hold
   const CacheOptions& clamped = resolved.clamped;
-  if (clamped.direct_threshold <= 0) return false;
+  if (direct_limit_rays(clamped) <= 0) return false;
   const int cell_count = CubeCells(clamped.buffer_resolution).count();
   const AmbientOctree sizes_only(points, nullptr, octree_options_deciding(resolved, cell_count, points.size()));
   const double lower_bound = buffer_rays_of_corners(sizes_only.distinct_corners(), cell_count, resolved.cell_rays,

@@ -16,9 +16,13 @@ OctreeOptions octree_options_of(const CacheOptions& options) {
   return o;
 }
 
+double direct_limit_rays(const CacheOptions& clamped) {
+  return clamped.direct_threshold > 0 ? double(clamped.direct_threshold) * double(clamped.direct_rays) : 0.0;
+}
+
 OctreeOptions octree_options_deciding(const ResolvedCacheOptions& options, int cell_count, size_t points) {
   OctreeOptions o = octree_options_of(options.clamped);
-  const double threshold = double(options.clamped.direct_threshold) * double(options.clamped.direct_rays);
+  const double threshold = direct_limit_rays(options.clamped);
   if (threshold <= 0) return o;
   // buffer_rays_of_corners(c) > threshold  <=>  c > limit
   const double limit = threshold * double(std::max<size_t>(points, 1)) /

@@ -48,6 +48,9 @@ OctreeOptions octree_options_of(const CacheOptions& options);
 // more buffer rays than direct_threshold allows for `points` points with
 // `cell_count` cells a buffer (no limit when the threshold is off).
 OctreeOptions octree_options_deciding(const ResolvedCacheOptions& options, int cell_count, size_t points);
+// The buffer rays per point above which sharing cannot pay and the cache
+// bakes by Monte Carlo: direct_threshold x direct_rays (0: the decision is off).
+double direct_limit_rays(const CacheOptions& clamped);
 // Buffer rays per point that an octree's distinct corners predict: a buffer
 // at every corner, half its cells (a hemisphere) traced with cell_rays rays.
 double buffer_rays_of_corners(uint64_t corners, int cell_count, int cell_rays, size_t points);

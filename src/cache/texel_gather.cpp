@@ -142,15 +142,15 @@ std::vector<uint8_t> test_inside(const TexelGrid& grid, const std::vector<uint32
   return inside;
 }
 
-// Leaves out of `texels` those the grid's inside test finds inside geometry
-// (marked kFoundInside); test_rays[i]: the rays it traced at texels[i];
+// The inside test before the bake: marks kFoundInside those of `texels` it
+// finds inside geometry; test_rays[i]: the rays it traced at texels[i];
 // untested[i]: 1 where the test was left for after the bake.
-std::vector<uint32_t> drop_inside_texels(const TexelGrid& grid, const std::vector<uint32_t>& texels, InsideTests tests,
-                                         int reach, TexelImage& image, std::vector<uint16_t>& test_rays,
-                                         std::vector<uint8_t>& untested, TexelGatherStats& stats) {
+void test_inside_before_bake(const TexelGrid& grid, const std::vector<uint32_t>& texels, InsideTests tests, int reach,
+                             TexelImage& image, std::vector<uint16_t>& test_rays, std::vector<uint8_t>& untested,
+                             TexelGatherStats& stats) {
   test_rays.assign(texels.size(), 0);
   untested.assign(texels.size(), 0);
-  if (!grid.inside_test || texels.empty()) return texels;
+  if (!grid.inside_test) return;
   std::vector<size_t> tested;  // indices into texels
   for (size_t i = 0; i < texels.size(); ++i) {
     if (tests == InsideTests::every_texel || near_found_inside(image, texels[i], reach))
@@ -158,11 +158,7 @@ std::vector<uint32_t> drop_inside_texels(const TexelGrid& grid, const std::vecto
     else
       untested[i] = 1;
   }
-  const std::vector<uint8_t> inside = test_inside(grid, texels, tested, image, test_rays, stats);
-  std::vector<uint32_t> outside;
-  for (size_t i = 0; i < texels.size(); ++i)
-    if (!inside[i]) outside.push_back(texels[i]);
-  return outside;
+  test_inside(grid, texels, tested, image, test_rays, stats);
 }
 
 // The rays traced at each requested texel: its inside tests', and its
@@ -182,11 +178,14 @@ std::vector<uint32_t> compute_texels_here(const TracedScene& scene, const Sample
                                           TexelGatherStats& stats) {
   std::vector<uint16_t> test_rays;
   std::vector<uint8_t> untested;
-  const std::vector<uint32_t> texels =
-      drop_inside_texels(grid, requested, tests, lattice_step(options), image, test_rays, untested, stats);
+  test_inside_before_bake(grid, requested, tests, lattice_step(options), image, test_rays, untested, stats);
   const size_t K = grid.samples_per_texel;
   std::vector<uint8_t> baked(requested.size());
-  for (size_t i = 0; i < requested.size(); ++i) baked[i] = image.state[requested[i]] != kFoundInside;
+  std::vector<uint32_t> texels;  // those baked
+  for (size_t i = 0; i < requested.size(); ++i) {
+    baked[i] = image.state[requested[i]] != kFoundInside;
+    if (baked[i]) texels.push_back(requested[i]);
+  }
   const uint64_t rays_per_texel = uint64_t(K) * std::max<uint32_t>(options.rays, 1);
   if (texels.empty()) return rays_at_texels(requested, test_rays, baked, rays_per_texel);
   std::vector<uint32_t> subset;
@@ -553,22 +552,6 @@ uint64_t fill_from_neighbours(const SamplePoints& points, const TexelGatherOptio
 constexpr uint32_t kProbeRays = 16;
 constexpr float kProbeTolerance = 0.15f;
 
-// The probes' Monte Carlo values, one per listed sample: MPI ranks split the
-// list and exchange their slices (a probe's value depends only on its
-// sample's index and the seed).
-std::vector<float> trace_probes(const TracedScene& scene, const SamplePoints& points, const MonteCarloOptions& mc,
-                                const std::vector<uint32_t>& samples, const TexelGatherOptions& options) {
-  const WorkShare& share = options.share ? *options.share : whole_work();
-  if (!share.exchanges()) return bake_monte_carlo(scene, scene.frame(), points, mc, {}, nullptr, &samples);
-  const auto [begin, end] = share.range(samples.size());
-  const std::vector<uint32_t> mine(samples.begin() + long(begin), samples.begin() + long(end));
-  const std::vector<float> values = bake_monte_carlo(scene, scene.frame(), points, mc, {}, nullptr, &mine);
-  std::vector<float> probe(samples.size(), 0.0f);
-  std::copy(values.begin(), values.end(), probe.begin() + long(begin));
-  exchange_slices(share, probe, begin, end);
-  return probe;
-}
-
 // Estimates every unknown texel it can, probes the estimates (in one Monte
 // Carlo batch, seeded apart from the computed texels), and keeps those the
 // probe confirms. Returns the texels filled.
@@ -586,7 +569,12 @@ uint64_t fill_with_probes(const TracedScene& scene, const SamplePoints& points, 
   mc.rays = kProbeRays;
   mc.seed = options.seed ^ 0x9e3779b97f4a7c15ull;  // directions apart from the texel's own computation
   mc.max_distance = options.max_distance;
-  const std::vector<float> probe = trace_probes(scene, points, mc, probe_samples, options);
+  // MPI ranks split the probes (a probe's value depends only on its
+  // sample's index and the seed); a shard traces all of them, since every
+  // texel's state depends on them.
+  const WorkShare& share = options.share && options.share->exchanges() ? *options.share : whole_work();
+  const std::vector<float> probe =
+      bake_monte_carlo_subset_share(scene, scene.frame(), points, mc, probe_samples, share);
   stats.rays += uint64_t(probe_samples.size()) * kProbeRays;
   uint64_t filled = 0;
   for (size_t i = 0; i < candidates.size(); ++i) {
@@ -598,6 +586,15 @@ uint64_t fill_with_probes(const TracedScene& scene, const SamplePoints& points, 
   }
   stats.texels_probed += candidates.size();
   return filled;
+}
+
+// The border texels no cell filled: read from their computed mesh
+// neighbours where those agree, then from their known ones where a probe
+// confirms it.
+void fill_border_texels(const TracedScene& scene, const SamplePoints& points, const TexelGrid& grid,
+                        const TexelGatherOptions& options, TexelImage& image, TexelGatherStats& stats) {
+  fill_from_neighbours(points, options, image);
+  fill_with_probes(scene, points, grid, options, image, stats);
 }
 
 }  // namespace
@@ -635,8 +632,7 @@ std::vector<float> bake_texels_adaptively(const TracedScene& scene, const TexelG
     compute_texels(scene, points, grid, options, centres, InsideTests::near_found_inside, image, sample_values, stats);
     std::vector<std::pair<int, int>> split = interpolate_cells(points, options, cells, s, image);
     // Before the last level computes every texel left, the chart borders try their mesh neighbours.
-    if (s == 2) fill_from_neighbours(points, options, image);
-    if (s == 2) fill_with_probes(scene, points, grid, options, image, stats);
+    if (s == 2) fill_border_texels(scene, points, grid, options, image, stats);
     std::vector<uint32_t> next = lattice_texels(image, split, s / 2);
     compute_texels(scene, points, grid, options, next, InsideTests::near_found_inside, image, sample_values, stats);
     stats.computed_per_step.push_back(centres.size() + next.size());
@@ -644,8 +640,7 @@ std::vector<float> bake_texels_adaptively(const TracedScene& scene, const TexelG
     counter.add(1);
   }
   // What no cell could fill (cells of spacing 1 have no texel inside).
-  fill_from_neighbours(points, options, image);
-  fill_with_probes(scene, points, grid, options, image, stats);
+  fill_border_texels(scene, points, grid, options, image, stats);
   std::vector<uint32_t> rest;
   for (size_t t = 0; t < image.state.size(); ++t)
     if (image.state[t] == kUnknown) rest.push_back(uint32_t(t));

@@ -85,27 +85,37 @@ std::vector<float> bake_monte_carlo(const RayQuery& scene, const SceneFrame& fra
   return result;
 }
 
-std::vector<float> bake_monte_carlo_share(const RayQuery& scene, const SceneFrame& frame, const SamplePoints& points,
-                                          const MonteCarloOptions& options, const WorkShare& share,
-                                          const ProgressCallback& progress, MonteCarloStats* stats,
-                                          std::vector<uint32_t>* owned) {
-  if (share.count() == 1) return bake_monte_carlo(scene, frame, points, options, progress, stats);
+std::vector<float> bake_monte_carlo_subset_share(const RayQuery& scene, const SceneFrame& frame,
+                                                 const SamplePoints& points, const MonteCarloOptions& options,
+                                                 const std::vector<uint32_t>& subset, const WorkShare& share,
+                                                 const ProgressCallback& progress, MonteCarloStats* stats,
+                                                 std::vector<uint32_t>* owned) {
+  const auto [begin, end] = share.range(subset.size());
+  const std::vector<uint32_t> mine(subset.begin() + long(begin), subset.begin() + long(end));
   MonteCarloStats own;
-  const std::vector<uint32_t> order = spatial_order(points.position);
-  const auto [begin, end] = share.range(order.size());
-  const std::vector<uint32_t> mine(order.begin() + long(begin), order.begin() + long(end));
   const std::vector<float> values = bake_monte_carlo(scene, frame, points, options, progress, &own, &mine);
-  std::vector<float> ordered(order.size(), 0.0f);
-  std::copy(values.begin(), values.end(), ordered.begin() + long(begin));
-  exchange_slices(share, ordered, begin, end);
-  std::vector<float> result(order.size(), 0.0f);
-  for (size_t i = 0; i < order.size(); ++i) result[order[i]] = ordered[i];
+  std::vector<float> result(subset.size(), 0.0f);
+  std::copy(values.begin(), values.end(), result.begin() + long(begin));
+  exchange_slices(share, result, begin, end);
   if (stats) {
     *stats = own;
     stats->rays_traced = sum_over_ranks(share, own.rays_traced);
     stats->points_without_normal = sum_over_ranks(share, own.points_without_normal);
   }
   if (owned) *owned = mine;
+  return result;
+}
+
+std::vector<float> bake_monte_carlo_share(const RayQuery& scene, const SceneFrame& frame, const SamplePoints& points,
+                                          const MonteCarloOptions& options, const WorkShare& share,
+                                          const ProgressCallback& progress, MonteCarloStats* stats,
+                                          std::vector<uint32_t>* owned) {
+  if (share.count() == 1) return bake_monte_carlo(scene, frame, points, options, progress, stats);
+  const std::vector<uint32_t> order = spatial_order(points.position);
+  const std::vector<float> ordered =
+      bake_monte_carlo_subset_share(scene, frame, points, options, order, share, progress, stats, owned);
+  std::vector<float> result(order.size(), 0.0f);
+  for (size_t i = 0; i < order.size(); ++i) result[order[i]] = ordered[i];
   return result;
 }
 

@@ -52,4 +52,14 @@ std::vector<float> bake_monte_carlo_share(const RayQuery& scene, const SceneFram
                                           const ProgressCallback& progress, MonteCarloStats* stats,
                                           std::vector<uint32_t>* owned = nullptr);
 
+// The same over the listed points only, in their order (value i is that of
+// points[subset[i]]): this process bakes its contiguous range of the list,
+// MPI ranks exchange, a shard holds its range (the others 0) and lists it
+// in `owned`.
+std::vector<float> bake_monte_carlo_subset_share(const RayQuery& scene, const SceneFrame& frame,
+                                                 const SamplePoints& points, const MonteCarloOptions& options,
+                                                 const std::vector<uint32_t>& subset, const WorkShare& share,
+                                                 const ProgressCallback& progress = {}, MonteCarloStats* stats = nullptr,
+                                                 std::vector<uint32_t>* owned = nullptr);
+
 }  // namespace aobox
