@@ -111,23 +111,15 @@ LightmapSamples build_lightmap_samples(const Mesh& mesh, const std::vector<Vec3f
 namespace {
 
 // The inside test of the covered texels `texels` alone (indices g), as
-// mark_texels_inside runs it on every texel.
+// mark_texels_inside runs it on every texel: on each one's sample nearest
+// its centre.
 InsideTestResult inside_of_texels(const LightmapSamples& samples, const std::vector<uint32_t>& texels) {
   const size_t K = samples.texels.samples_per_texel();
-  TexelPoints subset;
-  subset.width = samples.texels.width;
-  subset.height = samples.texels.height;
-  subset.supersample = samples.texels.supersample;
-  std::vector<uint32_t> keep;
-  keep.reserve(texels.size() * K);
-  for (uint32_t g : texels) {
-    subset.texels.push_back(samples.texels.texels[g]);
-    for (size_t k = 0; k < K; ++k) keep.push_back(samples.first_sample[g] + uint32_t(k));
-  }
-  subset.points = subset_points(samples.points, keep);
-  subset.triangle_normal = samples.texels.triangle_normal;
+  std::vector<uint32_t> centre(texels.size());
+  for (size_t i = 0; i < texels.size(); ++i) centre[i] = samples.first_sample[texels[i]] + uint32_t(K / 2);
   InsideTestResult result;
-  result.inside = mark_texels_inside(*samples.scene, subset, samples.inside_rays, &result.rays);
+  result.inside = samples_inside(*samples.scene, samples.points, samples.texels.triangle_normal, centre,
+                                 samples.inside_rays, result.rays);
   return result;
 }
 

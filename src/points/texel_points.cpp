@@ -545,68 +545,108 @@ TexelPoints texel_points(const Mesh& mesh, const Triangulation& tri, const std::
 
 namespace {
 
-// How many of the `count` rays of a texel's inside test hit a back face.
-int back_face_hits(const TracedScene& scene, const std::vector<Vec3f>& front, const Ray* rays, size_t count,
-                   float* t_hit, uint32_t* hit) {
-  scene.intersect(rays, count, t_hit, hit);
-  int back = 0;
-  for (size_t i = 0; i < count; ++i)
-    if (hit[i] != UINT32_MAX && hits_back_face(rays[i].direction, front[hit[i]])) ++back;
-  return back;
+// One tested sample's progress: rays traced, and how many met a back face.
+struct InsideTally {
+  uint16_t done = 0, back = 0;
+};
+
+// The rays a sample's test still needs in its next chunk, each no larger
+// than what could settle the answer: the first half (a sample whose first
+// half hits no back face can no longer have more than half of all its rays
+// hit one, so it is outside), then as many as it still needs to be inside.
+// A sample inside geometry, whose every ray hits a back face, is settled
+// after half + 1 rays instead of all of them. 0 once settled: the answer is
+// the one all rays would give.
+size_t next_chunk(const InsideTally& tally, size_t rays) {
+  const size_t majority = rays / 2 + 1, done = tally.done, back = tally.back;
+  if (back >= majority || back + (rays - done) < majority) return 0;
+  return done == 0 ? std::max<size_t>(rays / 2, 1) : std::min(rays - done, majority - back);
 }
 
-// Traces a texel's inside-test rays in chunks, each no larger than what
-// could settle the answer: the first half (a texel whose first half hits no
-// back face can no longer have more than half of all its rays hit one, so
-// it is outside), then as many as it still needs to be inside. A texel
-// inside geometry, whose every ray hits a back face, is settled after
-// half + 1 rays instead of all of them. The answer is the one all rays
-// would give. Returns whether it is inside; `traced` counts the rays.
-bool texel_inside(const TracedScene& scene, const std::vector<Vec3f>& front, std::vector<Ray>& batch, float* t_hit,
-                  uint32_t* hit, uint16_t& traced) {
-  const size_t rays = batch.size(), majority = rays / 2 + 1;
-  size_t done = 0, back = 0;
-  while (back < majority && back + (rays - done) >= majority) {
-    const size_t chunk = done == 0 ? std::max<size_t>(rays / 2, 1) : std::min(rays - done, majority - back);
-    if (chunk == 0) break;
-    back += size_t(back_face_hits(scene, front, batch.data() + done, chunk, t_hit, hit));
-    done += chunk;
+// The test's rays from a sample: `rays` cosine-distributed directions (one
+// Hammersley set, the same for every sample) over its normal, unbounded.
+void inside_test_rays(const TracedScene& scene, Vec3f p, Vec3f n, size_t first, size_t count, size_t rays,
+                      std::vector<Ray>& out) {
+  Vec3f tx, ty;
+  orthonormal_basis(n, tx, ty);
+  const Vec3f origin = offset_ray_origin(p, n, scene.frame().radius);
+  for (size_t r = first; r < first + count; ++r) {
+    float u, v;
+    rotated_hammersley(uint32_t(r), uint32_t(rays), 0.5f, 0.5f, u, v);
+    const Vec3f d = cosine_hemisphere(u, v);
+    out.push_back(Ray{origin, 0.0f, tx * d.x + ty * d.y + n * d.z, INFINITY});
   }
-  traced = uint16_t(done);
-  return back >= majority;
+}
+
+// Samples whose inside tests are traced together.
+constexpr size_t kInsideGroup = 32;
+
+// The inside test of samples[begin, end): rounds of chunks, every unsettled
+// sample's next chunk traced together, so Embree's 16-ray packets hold the
+// rays of several samples instead of one sample's 8 or 1.
+void test_samples_inside(const TracedScene& scene, const SamplePoints& points, const std::vector<Vec3f>& front,
+                         const std::vector<uint32_t>& samples, size_t begin, size_t end, size_t rays,
+                         std::vector<InsideTally>& tally) {
+  std::vector<Ray> batch;
+  std::vector<size_t> owner;
+  std::vector<float> t_hit;
+  std::vector<uint32_t> hit;
+  for (;;) {
+    batch.clear();
+    owner.clear();
+    for (size_t i = begin; i < end; ++i) {
+      const Vec3f n = points.normal[samples[i]];
+      const size_t chunk = n == Vec3f{} ? 0 : next_chunk(tally[i], rays);
+      if (chunk == 0) continue;
+      inside_test_rays(scene, points.position[samples[i]], n, tally[i].done, chunk, rays, batch);
+      owner.insert(owner.end(), chunk, i);
+    }
+    if (batch.empty()) return;
+    t_hit.resize(batch.size());
+    hit.resize(batch.size());
+    scene.intersect(batch.data(), batch.size(), t_hit.data(), hit.data());
+    for (size_t k = 0; k < batch.size(); ++k) {
+      InsideTally& t = tally[owner[k]];
+      ++t.done;
+      if (hit[k] != UINT32_MAX && hits_back_face(batch[k].direction, front[hit[k]])) ++t.back;
+    }
+  }
 }
 
 }  // namespace
 
+std::vector<uint8_t> samples_inside(const TracedScene& scene, const SamplePoints& points,
+                                    const std::vector<Vec3f>& triangle_normal, const std::vector<uint32_t>& samples,
+                                    int rays, std::vector<uint16_t>& traced) {
+  if (rays > 65535) throw Error(ErrorCode::internal, "inside test: more than 65535 rays per texel");
+  const size_t N = samples.size(), R = size_t(std::max(rays, 0));
+  std::vector<InsideTally> tally(N);
+  // Fixed groups, whatever the threads' chunks: which rays share a packet
+  // changes a nearest hit in its last bits (Embree's lanes), and so, at
+  // the rim of a wall, a sample's answer; the groups keep it deterministic.
+  const size_t groups = (N + kInsideGroup - 1) / kInsideGroup;
+  parallel_for(groups, 1, [&](size_t begin, size_t end) {
+    enable_fast_float_mode();
+    for (size_t g = begin; g < end; ++g)
+      test_samples_inside(scene, points, triangle_normal, samples, g * kInsideGroup,
+                          std::min(N, (g + 1) * kInsideGroup), R, tally);
+  });
+  std::vector<uint8_t> inside(N, 0);
+  traced.assign(N, 0);
+  for (size_t i = 0; i < N; ++i) {
+    traced[i] = tally[i].done;
+    inside[i] = R > 0 && tally[i].back >= R / 2 + 1;
+  }
+  return inside;
+}
+
 std::vector<uint8_t> mark_texels_inside(const TracedScene& scene, TexelPoints& tp, int rays,
                                         std::vector<uint16_t>* rays_per_texel) {
-  if (rays > 65535) throw Error(ErrorCode::internal, "inside test: more than 65535 rays per texel");
-  const std::vector<Vec3f>& front = tp.triangle_normal;
   const size_t N = tp.texels.size(), K = tp.samples_per_texel();
-  std::vector<uint8_t> inside(N, 0);
-  std::vector<uint16_t> traced(N, 0);
-  const float radius = scene.frame().radius;
-  parallel_for(N, 64, [&](size_t begin, size_t end) {
-    enable_fast_float_mode();
-    std::vector<Ray> batch(static_cast<size_t>(rays));
-    std::vector<float> t_hit(static_cast<size_t>(rays));
-    std::vector<uint32_t> hit(static_cast<size_t>(rays));
-    for (size_t g = begin; g < end; ++g) {
-      size_t s = g * K + K / 2;  // the sample nearest the texel centre
-      Vec3f p = tp.points.position[s], n = tp.points.normal[s];
-      if (n == Vec3f{}) continue;
-      Vec3f tx, ty;
-      orthonormal_basis(n, tx, ty);
-      Vec3f origin = offset_ray_origin(p, n, radius);
-      for (int i = 0; i < rays; ++i) {
-        float u, v;
-        rotated_hammersley(uint32_t(i), uint32_t(rays), 0.5f, 0.5f, u, v);
-        Vec3f d = cosine_hemisphere(u, v);
-        batch[size_t(i)] = Ray{origin, 0.0f, tx * d.x + ty * d.y + n * d.z, INFINITY};
-      }
-      inside[g] = texel_inside(scene, front, batch, t_hit.data(), hit.data(), traced[g]);
-    }
-  });
+  std::vector<uint32_t> centre(N);  // the sample nearest each texel's centre
+  for (size_t g = 0; g < N; ++g) centre[g] = uint32_t(g * K + K / 2);
+  std::vector<uint16_t> traced;
+  std::vector<uint8_t> inside = samples_inside(scene, tp.points, tp.triangle_normal, centre, rays, traced);
   tp.stats.inside_texels = size_t(std::count(inside.begin(), inside.end(), uint8_t(1)));
   tp.stats.inside_rays_traced = 0;
   for (uint16_t r : traced) tp.stats.inside_rays_traced += r;

@@ -90,6 +90,14 @@ TexelPoints texel_points(const Mesh& mesh, const Triangulation& triangulation, c
 std::vector<uint8_t> mark_texels_inside(const TracedScene& scene, TexelPoints& points, int rays = 16,
                                         std::vector<uint16_t>* rays_per_texel = nullptr);
 
+// The same test of the listed samples of `points` (triangle_normal as
+// TexelPoints::triangle_normal): per listed sample 1 = inside, and in
+// `traced` the rays it traced. What the cache's lazy test runs on the
+// texels it computes, without copying their samples.
+std::vector<uint8_t> samples_inside(const TracedScene& scene, const SamplePoints& points,
+                                    const std::vector<Vec3f>& triangle_normal, const std::vector<uint32_t>& samples,
+                                    int rays, std::vector<uint16_t>& traced);
+
 // The points listed in `keep` (ascending), with neighbours remapped (those
 // not kept dropped).
 SamplePoints subset_points(const SamplePoints& points, const std::vector<uint32_t>& keep);
