@@ -781,5 +781,25 @@ TEST(LightmapCli, MeshWithoutUvsNamesUnwrapAndUnwrapWorks) {
   EXPECT_NE(no_texels.err.find("--texels"), std::string::npos) << no_texels.err;
 }
 
+// A layout whose margins alone do not fit used to give an empty lightmap and
+// exit 0 (a CAD engine's 22 714 charts at 512^2): now a usage error that
+// names the file and the resolution that holds them, and writes nothing.
+TEST(LightmapCli, UnwrapOfMoreChartsThanTheTexelsHoldIsAUsageError) {
+  std::string dir = test::temp_dir("lm-cli-unwrap-full");
+  Mesh boxes;
+  for (int i = 0; i < 60; ++i) test::append(boxes, test::box({3.0 * i, 0, 0}, {3.0 * i + 1, 1, 1}));
+  std::string mesh = dir + "/boxes.obj";
+  test::write_obj(mesh, boxes);  // 360 charts: 7 x 7 fit in 32^2 with 4-texel margins, 31 x 31 in 128^2
+  CliRun r = run(dir, "bake " + mesh + " --texels 32 --unwrap --rays 4 -o " + dir + "/out.exr");
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find(mesh + ": --unwrap makes 360 charts"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("use --texels 128 or more"), std::string::npos) << r.err;
+  EXPECT_FALSE(exists(dir + "/out.exr"));
+  EXPECT_FALSE(exists(dir + "/out_unwrapped.obj"));
+  CliRun enough = run(dir, "bake " + mesh + " --texels 128 --unwrap --rays 4 -o " + dir + "/out.exr");
+  EXPECT_EQ(enough.exit_code, 0) << enough.err;
+  EXPECT_TRUE(exists(dir + "/out.exr"));
+}
+
 }  // namespace
 }  // namespace aobox

@@ -61,7 +61,11 @@ Mesh lightmap_layout(Mesh mesh, const std::string& input, const LightmapOptions&
     Stopwatch unwrap_clock;
     UnwrapOptions uo;
     uo.resolution = lo.texels;
-    mesh = unwrap_mesh(mesh, uo, &stats.unwrap);
+    try {
+      mesh = unwrap_mesh(mesh, uo, &stats.unwrap);
+    } catch (const Error& e) {
+      throw file_error(e.code(), input, e.what());
+    }
     stats.seconds_unwrap = unwrap_clock.seconds();
   } else if (!mesh.has_texcoords()) {
     throw file_error(ErrorCode::invalid_input, input,

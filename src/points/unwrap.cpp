@@ -6,6 +6,7 @@
 #include <map>
 #include <numeric>
 
+#include "core/error.h"
 #include "mesh/mesh_check.h"
 
 namespace aobox {
@@ -59,6 +60,19 @@ bool pack(std::vector<Rect>& rects, double scale, double m) {
     if (y + h + m > 1.0) return false;
   }
   return true;
+}
+
+// The error for a resolution whose margins alone leave no room for the
+// charts (22 714 charts of a CAD engine at 512^2 once gave an empty
+// lightmap and exit 0), naming the smallest power of 2 that holds them.
+Error too_many_charts(std::vector<Rect>& rects, const UnwrapOptions& options) {
+  int enough = 2 * std::max(options.resolution, 1);
+  while (enough < (1 << 15) && !pack(rects, 0.0, double(options.margin_texels) / enough)) enough *= 2;
+  return Error(ErrorCode::usage,
+               "--unwrap makes " + std::to_string(rects.size()) + " charts, which do not fit in " +
+                   std::to_string(options.resolution) + "x" + std::to_string(options.resolution) + " texels with " +
+                   std::to_string(options.margin_texels) + "-texel margins: use --texels " +
+                   std::to_string(enough) + " or more");
 }
 
 // Per face: its chart, numbered in first-face order; `charts` their count.
@@ -138,6 +152,7 @@ Mesh unwrap_mesh(const Mesh& mesh, const UnwrapOptions& options, UnwrapStats* st
   std::sort(rects.begin(), rects.end(),
             [](const Rect& a, const Rect& b) { return a.h != b.h ? a.h > b.h : a.chart < b.chart; });
   const double m = double(options.margin_texels) / options.resolution;
+  if (!pack(rects, 0.0, m)) throw too_many_charts(rects, options);
   double largest = 0;
   for (const Rect& r : rects) largest = std::max({largest, r.w, r.h});
   double lo = 0, hi = std::min(area > 0 ? 1.0 / std::sqrt(area) : INFINITY, largest > 0 ? 1.0 / largest : INFINITY);

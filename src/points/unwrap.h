@@ -27,7 +27,8 @@ struct UnwrapStats {
 // welded by position) that only those two faces have and that they run along
 // in opposite directions form a chart, projected onto that axis' plane without
 // mirroring or folding; charts' rectangles are shelf-packed, largest first, at the
-// largest common scale that fits (bisection).
+// largest common scale that fits (bisection). Throws aobox::Error (usage)
+// when the charts' margins alone do not fit at options.resolution.
 Mesh unwrap_mesh(const Mesh& mesh, const UnwrapOptions& options = {}, UnwrapStats* stats = nullptr);
 
 }  // namespace aobox
