@@ -615,6 +615,13 @@ TEST_F(Gltf, BadInputIsRefusedCleanly) {
        one_primitive_gltf(data_uri(bytes), bytes.size(), good_accessors, views, primitive,
                           R"({"mesh": 0, "children": [0]})"),
        3, "reached twice"},
+      // glTF 1.0, as assimp-testmodels' glTF/BoxTextured-glTF has it: scenes
+      // as named objects, which tinygltf reads as none.
+      {"version1.gltf", R"({"asset": {"version": "1.0"}, "scene": "s", "scenes": {"s": {"nodes": []}}})", 3,
+       "is glTF 1.0; aobox reads glTF 2.0"},
+      // Its binary container, version 1, which tinygltf refuses as invalid.
+      {"version1.glb", std::string("glTF\x01\0\0\0\x30\0\0\0\x1e\0\0\0\0\0\0\0", 20) + R"({"asset":{"version":"1.0"}}   )",
+       3, "is glTF 1.0; aobox reads glTF 2.0"},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.name);

@@ -95,6 +95,24 @@ void refuse_compressed(const std::string& path, const tg::Model& model) {
                            "uncompressed)");
 }
 
+// glTF 1.0 (2015; assimp-testmodels' glTF folder, COLLADA2GLTF's output)
+// has scenes, nodes and meshes as named objects, which tinygltf reads as
+// none (a ".gltf": "has no scene") or refuses (a ".glb": "Invalid glTF
+// binary"). Named for what it is, with a converter Debian has.
+Error gltf1_error(const std::string& path) {
+  return file_error(ErrorCode::invalid_input, path,
+                    "is glTF 1.0; aobox reads glTF 2.0 (convert it, for example: assimp export FILE OUT.glb)");
+}
+
+// A binary glTF's container version (bytes 4..7 after the magic "glTF"), or 0.
+uint32_t glb_container_version(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  char header[8] = {};
+  if (!in.read(header, sizeof header) || std::string(header, 4) != "glTF") return 0;
+  return uint32_t(uint8_t(header[4])) | uint32_t(uint8_t(header[5])) << 8 | uint32_t(uint8_t(header[6])) << 16 |
+         uint32_t(uint8_t(header[7])) << 24;
+}
+
 tg::Model load_model(const std::string& path, LoadRecord& record) {
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0) throw file_error(ErrorCode::io, path, "no such file");
@@ -111,11 +129,13 @@ tg::Model load_model(const std::string& path, LoadRecord& record) {
     throw file_error(ErrorCode::io, path,
                      "the buffer file it names, '" + record.unreadable_file + "', is missing or unreadable");
   if (!ok && !record.unreadable_file.empty()) throw file_error(ErrorCode::io, path, "cannot be opened for reading");
+  if (!ok && file_suffix(path) == "glb" && glb_container_version(path) == 1) throw gltf1_error(path);
   if (!ok) {
     std::string reason = first_line(err.empty() ? warn : err);
     throw file_error(ErrorCode::invalid_input, path,
                      "cannot be parsed as glTF 2.0" + (reason.empty() ? std::string() : " (" + reason + ")"));
   }
+  if (model.asset.version.rfind("1.", 0) == 0) throw gltf1_error(path);
   refuse_compressed(path, model);
   return model;
 }
