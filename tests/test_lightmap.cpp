@@ -781,6 +781,19 @@ TEST(LightmapCli, MeshWithoutUvsNamesUnwrapAndUnwrapWorks) {
   EXPECT_NE(no_texels.err.find("--texels"), std::string::npos) << no_texels.err;
 }
 
+// A mesh whose UVs cover no texel (here all at one point) used to give an
+// empty lightmap and exit 0: now refused, naming why, and nothing written.
+TEST(LightmapCli, LayoutCoveringNoTexelIsRefused) {
+  std::string dir = test::temp_dir("lm-cli-empty");
+  std::string mesh = dir + "/collapsed.obj";
+  test::write_text(mesh, "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0.5 0.5\nf 1/1 2/1 3/1\n");
+  CliRun r = run(dir, "bake " + mesh + " --texels 32 --rays 4 -o " + dir + "/out.exr");
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_NE(r.err.find(mesh + ": covers no texel of the lightmap (1 triangles of zero UV area"), std::string::npos)
+      << r.err;
+  EXPECT_FALSE(exists(dir + "/out.exr"));
+}
+
 // A layout whose margins alone do not fit used to give an empty lightmap and
 // exit 0 (a CAD engine's 22 714 charts at 512^2): now a usage error that
 // names the file and the resolution that holds them, and writes nothing.

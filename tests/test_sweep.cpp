@@ -813,9 +813,9 @@ TEST_F(SweepCli, LightmapBadInputFailsAsBakeDoesAndWritesNothing) {
   // and the usage hint every usage error ends with (README, exit codes).
   for (const std::string& args : {std::string("--texels 0"), std::string("--texels 16 --uv-set 1"),
                                   std::string("--heatmap " + dir + "/x.png"),  // no --texels
-                                  std::string("--texels 16 --unwrap --heatmap " + dir + "/x.ply"),
-                                  std::string("--texels 16 --unwrap --heatmap-run default"),
-                                  std::string("--texels 16 --unwrap --heatmap " + dir + "/x.png --heatmap-run nosuch")}) {
+                                  std::string("--texels 32 --unwrap --heatmap " + dir + "/x.ply"),
+                                  std::string("--texels 32 --unwrap --heatmap-run default"),
+                                  std::string("--texels 32 --unwrap --heatmap " + dir + "/x.png --heatmap-run nosuch")}) {
     CliRun bad = run("sweep " + mesh + " --quick -o " + dir + "/x --cache-dir " + cache + " " + args);
     EXPECT_EQ(bad.exit_code, 1) << args << ": " << bad.err;
     EXPECT_EQ(bad.err.rfind("aobox error: ", 0), 0u) << args << ": " << bad.err;
@@ -824,7 +824,7 @@ TEST_F(SweepCli, LightmapBadInputFailsAsBakeDoesAndWritesNothing) {
     EXPECT_TRUE(nothing_written()) << args;
   }
   // With --unwrap the same mesh sweeps.
-  CliRun unwrapped = run("sweep " + mesh + " --texels 16 --unwrap --quick --ref-rays 256 --subset 0 --threads 2 -o " +
+  CliRun unwrapped = run("sweep " + mesh + " --texels 32 --unwrap --quick --ref-rays 256 --subset 0 --threads 2 -o " +
                          dir + "/u --format json --cache-dir " + cache);
   ASSERT_EQ(unwrapped.exit_code, 0) << unwrapped.err;
   nlohmann::json j = nlohmann::json::parse(unwrapped.out);

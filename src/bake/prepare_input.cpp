@@ -1,9 +1,25 @@
 #include "bake/prepare_input.h"
 
+#include "core/error.h"
 #include "core/timer.h"
 #include "mesh/mesh_io.h"
 
 namespace aobox {
+
+namespace {
+
+// A layout that covers no texel (every triangle of zero UV area, as a mesh of
+// degenerate faces has) would give an empty lightmap: refused instead.
+Error nothing_in_the_lightmap(const std::string& path, const LightmapStats& stats) {
+  const TexelStats& t = stats.texels;
+  return file_error(ErrorCode::invalid_input, path,
+                    "covers no texel of the lightmap (" + std::to_string(t.triangles_degenerate_uv) +
+                        " triangles of zero UV area, " + std::to_string(t.triangles_without_uv) +
+                        " without UVs, " + std::to_string(t.corners_outside_unit) +
+                        " UV corners outside [0, 1]): nothing to bake");
+}
+
+}  // namespace
 
 PreparedInput prepare_input(const InputOptions& options) {
   PreparedInput in;
@@ -37,6 +53,7 @@ PreparedInput prepare_input(const InputOptions& options) {
   if (in.texels) {
     in.lightmap_samples =
         build_lightmap_samples(in.mesh, in.normals, options.lightmap, in.lightmap, options.lazy_inside);
+    if (in.lightmap_samples.texels.texels.empty()) throw nothing_in_the_lightmap(options.path, in.lightmap);
     in.seconds.texels = in.lightmap.seconds_texels;
     in.seconds.inside = in.lightmap.seconds_inside;
   } else {

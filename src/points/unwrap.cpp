@@ -62,16 +62,24 @@ bool pack(std::vector<Rect>& rects, double scale, double m) {
   return true;
 }
 
-// The error for a resolution whose margins alone leave no room for the
-// charts (22 714 charts of a CAD engine at 512^2 once gave an empty
-// lightmap and exit 0), naming the smallest power of 2 that holds them.
-Error too_many_charts(std::vector<Rect>& rects, const UnwrapOptions& options) {
+// Whether the charts fit at `resolution` with the largest (`largest` world
+// units) at least a texel across: below that the layout holds nothing a
+// texel can show.
+bool fits_at(std::vector<Rect>& rects, double largest, int resolution, int margin_texels) {
+  const double one_texel = largest > 0 ? 1.0 / (double(resolution) * largest) : 0.0;
+  return pack(rects, one_texel, double(margin_texels) / resolution);
+}
+
+// The error for a resolution too small for the charts and their margins
+// (22 714 charts of a CAD engine at 512^2, 6 of a box at 16^2, once gave
+// an empty lightmap and exit 0), naming the smallest power of 2 that holds them.
+Error too_many_charts(std::vector<Rect>& rects, double largest, const UnwrapOptions& options) {
   int enough = 2 * std::max(options.resolution, 1);
-  while (enough < (1 << 15) && !pack(rects, 0.0, double(options.margin_texels) / enough)) enough *= 2;
+  while (enough < (1 << 15) && !fits_at(rects, largest, enough, options.margin_texels)) enough *= 2;
   return Error(ErrorCode::usage,
                "--unwrap makes " + std::to_string(rects.size()) + " charts, which do not fit in " +
                    std::to_string(options.resolution) + "x" + std::to_string(options.resolution) + " texels with " +
-                   std::to_string(options.margin_texels) + "-texel margins: use --texels " +
+                   std::to_string(options.margin_texels) + "-texel margins and the largest a texel across: use --texels " +
                    std::to_string(enough) + " or more");
 }
 
@@ -152,9 +160,10 @@ Mesh unwrap_mesh(const Mesh& mesh, const UnwrapOptions& options, UnwrapStats* st
   std::sort(rects.begin(), rects.end(),
             [](const Rect& a, const Rect& b) { return a.h != b.h ? a.h > b.h : a.chart < b.chart; });
   const double m = double(options.margin_texels) / options.resolution;
-  if (!pack(rects, 0.0, m)) throw too_many_charts(rects, options);
   double largest = 0;
   for (const Rect& r : rects) largest = std::max({largest, r.w, r.h});
+  if (!fits_at(rects, largest, options.resolution, options.margin_texels))
+    throw too_many_charts(rects, largest, options);
   double lo = 0, hi = std::min(area > 0 ? 1.0 / std::sqrt(area) : INFINITY, largest > 0 ? 1.0 / largest : INFINITY);
   if (!std::isfinite(hi)) hi = 1.0;
   for (int i = 0; i < 50; ++i) {  // 50 halvings: the scale to double precision
