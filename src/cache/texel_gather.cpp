@@ -518,29 +518,34 @@ float neighbour_mean(const SamplePoints& points, const TexelGatherOptions& optio
   return count >= kMinNeighbours && hi - lo <= options.spread ? float(sum / double(count)) : -1.0f;
 }
 
-// neighbour_mean of every unknown texel (< 0 where it has none), in
-// parallel: it reads known texels only.
-std::vector<float> neighbour_means_of_unknown(const SamplePoints& points, const TexelGatherOptions& options,
-                                              const TexelImage& image, NeighbourSources sources) {
+// neighbour_mean of each of the unknown texels listed (< 0 where it has
+// none), in parallel: it reads known texels only.
+std::vector<float> neighbour_means(const SamplePoints& points, const TexelGatherOptions& options,
+                                   const TexelImage& image, const std::vector<uint32_t>& unknown,
+                                   NeighbourSources sources) {
   const float cos_normal = std::cos(options.normal_degrees * kPi / 180.0f);
-  std::vector<float> mean(image.state.size(), -1.0f);
-  parallel_for(image.state.size(), 4096, [&](size_t b, size_t e) {
-    for (size_t t = b; t < e; ++t)
-      if (image.state[t] == kUnknown) mean[t] = neighbour_mean(points, options, image, t, cos_normal, sources);
+  std::vector<float> mean(unknown.size(), -1.0f);
+  parallel_for(unknown.size(), 1024, [&](size_t b, size_t e) {
+    for (size_t i = b; i < e; ++i) mean[i] = neighbour_mean(points, options, image, unknown[i], cos_normal, sources);
   });
   return mean;
 }
 
-uint64_t fill_from_neighbours(const SamplePoints& points, const TexelGatherOptions& options, TexelImage& image) {
-  const std::vector<float> mean = neighbour_means_of_unknown(points, options, image, NeighbourSources::computed);
-  uint64_t filled = 0;
-  for (size_t t = 0; t < image.state.size(); ++t) {
-    if (!(mean[t] >= 0)) continue;
-    image.value[t] = mean[t];
-    image.state[t] = kInterpolated;
-    ++filled;
+// Fills the listed unknown texels that their computed neighbours can read;
+// returns those left unknown, in order.
+std::vector<uint32_t> fill_from_neighbours(const SamplePoints& points, const TexelGatherOptions& options,
+                                           const std::vector<uint32_t>& unknown, TexelImage& image) {
+  const std::vector<float> mean = neighbour_means(points, options, image, unknown, NeighbourSources::computed);
+  std::vector<uint32_t> left;
+  for (size_t i = 0; i < unknown.size(); ++i) {
+    if (!(mean[i] >= 0)) {
+      left.push_back(unknown[i]);
+      continue;
+    }
+    image.value[unknown[i]] = mean[i];
+    image.state[unknown[i]] = kInterpolated;
   }
-  return filled;
+  return left;
 }
 
 // A border texel that fill_from_neighbours could not read (fewer than three
@@ -558,19 +563,22 @@ uint64_t fill_from_neighbours(const SamplePoints& points, const TexelGatherOptio
 constexpr uint32_t kProbeRays = 16;
 constexpr float kProbeTolerance = 0.15f;
 
-// Estimates every unknown texel it can, probes the estimates (in one Monte
-// Carlo batch, seeded apart from the computed texels), and keeps those the
-// probe confirms. Returns the texels filled.
-uint64_t fill_with_probes(const TracedScene& scene, const SamplePoints& points, const TexelGrid& grid,
-                          const TexelGatherOptions& options, TexelImage& image, TexelGatherStats& stats) {
-  const std::vector<float> estimate = neighbour_means_of_unknown(points, options, image, NeighbourSources::known);
+// Estimates every listed unknown texel it can, probes the estimates (in one
+// Monte Carlo batch, seeded apart from the computed texels), and keeps those
+// the probe confirms.
+void fill_with_probes(const TracedScene& scene, const SamplePoints& points, const TexelGrid& grid,
+                      const TexelGatherOptions& options, const std::vector<uint32_t>& unknown, TexelImage& image,
+                      TexelGatherStats& stats) {
+  const std::vector<float> estimate = neighbour_means(points, options, image, unknown, NeighbourSources::known);
   std::vector<uint32_t> candidates, probe_samples;
-  for (size_t t = 0; t < image.state.size(); ++t)
-    if (estimate[t] >= 0) {
-      candidates.push_back(uint32_t(t));
-      probe_samples.push_back(image.first_sample[t] + uint32_t(grid.samples_per_texel / 2));
+  std::vector<float> candidate_estimate;
+  for (size_t i = 0; i < unknown.size(); ++i)
+    if (estimate[i] >= 0) {
+      candidates.push_back(unknown[i]);
+      candidate_estimate.push_back(estimate[i]);
+      probe_samples.push_back(image.first_sample[unknown[i]] + uint32_t(grid.samples_per_texel / 2));
     }
-  if (candidates.empty()) return 0;
+  if (candidates.empty()) return;
   MonteCarloOptions mc;
   mc.rays = kProbeRays;
   mc.seed = options.seed ^ 0x9e3779b97f4a7c15ull;  // directions apart from the texel's own computation
@@ -582,25 +590,33 @@ uint64_t fill_with_probes(const TracedScene& scene, const SamplePoints& points, 
   const std::vector<float> probe =
       bake_monte_carlo_subset_share(scene, scene.frame(), points, mc, probe_samples, share);
   stats.rays += uint64_t(probe_samples.size()) * kProbeRays;
-  uint64_t filled = 0;
   for (size_t i = 0; i < candidates.size(); ++i) {
-    const uint32_t t = candidates[i];
-    if (std::fabs(probe[i] - estimate[t]) > kProbeTolerance) continue;
-    image.value[t] = estimate[t];
-    image.state[t] = kInterpolated;
-    ++filled;
+    if (std::fabs(probe[i] - candidate_estimate[i]) > kProbeTolerance) continue;
+    image.value[candidates[i]] = candidate_estimate[i];
+    image.state[candidates[i]] = kInterpolated;
   }
   stats.texels_probed += candidates.size();
-  return filled;
+}
+
+// The unknown texels, ascending.
+std::vector<uint32_t> unknown_texels(const TexelImage& image) {
+  std::vector<uint32_t> unknown;
+  for (size_t t = 0; t < image.state.size(); ++t)
+    if (image.state[t] == kUnknown) unknown.push_back(uint32_t(t));
+  return unknown;
 }
 
 // The border texels no cell filled: read from their computed mesh
 // neighbours where those agree, then from their known ones where a probe
-// confirms it.
+// confirms it. Only the unknown texels are visited: after the last level
+// there are usually none (the cellar's second pass over its 1024^2 image
+// and the probes' set-up cost 4% of its bake).
 void fill_border_texels(const TracedScene& scene, const SamplePoints& points, const TexelGrid& grid,
                         const TexelGatherOptions& options, TexelImage& image, TexelGatherStats& stats) {
-  fill_from_neighbours(points, options, image);
-  fill_with_probes(scene, points, grid, options, image, stats);
+  const std::vector<uint32_t> unknown = unknown_texels(image);
+  if (unknown.empty()) return;
+  const std::vector<uint32_t> left = fill_from_neighbours(points, options, unknown, image);
+  fill_with_probes(scene, points, grid, options, left, image, stats);
 }
 
 }  // namespace
