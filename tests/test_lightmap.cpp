@@ -454,6 +454,47 @@ TEST(Lightmap, CacheFindsTexelsUnderThinGeometryInside) {
   EXPECT_GT(found, 0u);
 }
 
+// The same seed gives the same lightmap, inside texels and ray count at any
+// thread count, through both bakers (the cellar's per-triangle charts). The
+// inside test traces fixed groups of 32 texels together because which rays
+// share an Embree packet moves a nearest hit in its last bits. Groups that
+// followed the threads' chunks flipped a texel at a rim now and then: 1 ray
+// in 1.7 M on the CAD engine at 1024^2, in one run of three. That is too
+// rare for this scene to catch; it pins the contract.
+TEST(Lightmap, SameLightmapAndInsideTexelsAtAnyThreadCount) {
+  std::string dir = test::temp_dir("lm-threads");
+  BakeJob job;
+  job.input = std::string(AOBOX_MESHES) + "/cellar.obj";
+  job.distance = {0.1, true};
+  job.lightmap.texels = 256;
+  job.lightmap.coverage = true;
+  job.monte_carlo.rays = 32;
+  job.cache = cache_preset("default");
+  for (BakeMethod method : {BakeMethod::monte_carlo, BakeMethod::cache}) {
+    job.method = method;
+    std::vector<float> first;
+    uint64_t first_rays = 0;
+    size_t first_inside = 0;
+    for (int threads : {1, 2, 3}) {
+      SCOPED_TRACE(std::to_string(int(method)) + " at " + std::to_string(threads) + " threads");
+      job.threads = threads;
+      job.output = dir + "/out" + std::to_string(threads) + ".exr";
+      const BakeSummary summary = run_bake(job);
+      const LightmapFile map = read_lightmap(job.output);
+      if (threads == 1) {
+        first = map.map.value;
+        first_rays = summary.rays_traced;
+        first_inside = summary.lightmap.texels.inside_texels;
+        EXPECT_GT(first_inside, 0u);
+        continue;
+      }
+      EXPECT_EQ(map.map.value, first);
+      EXPECT_EQ(summary.rays_traced, first_rays);
+      EXPECT_EQ(summary.lightmap.texels.inside_texels, first_inside);
+    }
+  }
+}
+
 TEST(Lightmap, PaddingReachesNAndInfFillsAll) {
   const int W = 40, H = 30, N = 5;
   Lightmap map(W, H);
