@@ -318,8 +318,10 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
 // a strict one: a corner of a box may lie in none of its children (those
 // without points are never made), and a smaller neighbour may share the
 // new ones. A wrong call costs speed only: the bake is then Monte Carlo's
-// at direct_rays, as `--method mc` gives it (bunny00, human and the engine
-// decide here). Returns false, having changed nothing, otherwise.
+// at direct_rays, as `--method mc` gives it (bunny00 and human decide here;
+// the CAD engine, bunny and the armadillo scan in the octree's first levels,
+// which stop once the decision is settled). Returns false, having changed
+// nothing, otherwise.
 bool bake_directly_before_building(const TracedScene& scene, const SamplePoints& points, const CacheOptions& options,
                                    const WorkShare& share, const ProgressCallback& progress, std::vector<float>& values,
                                    CacheStats& stats, CacheInspection* inspection) {
