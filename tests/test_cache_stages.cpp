@@ -3,10 +3,14 @@
 // option table every stage reads its options through.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <map>
 #include <memory>
 #include <set>
 
+#include "cache/ambient_octree.h"
+#include "cache/triangle_bvh.h"
+#include "core/parallel.h"
 #include "cache/buffers.h"
 #include "cache/cache_context.h"
 #include "cache/cache_option_table.h"
@@ -88,6 +92,43 @@ TEST(CacheStages, OctreeStopsOnceTheDirectDecisionIsSettled) {
   off.direct_threshold = 0;
   const CacheContext never(*scene, points, identity, off, whole_work(), OctreeBuild::until_decided);
   EXPECT_FALSE(never.octree.stopped_early());
+}
+
+// The build looks at its stop every 512 nodes of a level, not only at the
+// level's end: a level of many nodes is cut short once the boxes so far and
+// the nodes left pass the limit (the CAD engine's crossing level held 22 of
+// its 30 ms of box tests). So the count it stops at passes the limit by at
+// most what one block adds (7 boxes a node), and where the threads cut the
+// level does not matter. With the check at the level's end only, this
+// sphere stopped at 17 372 boxes for a limit of 9112; now at 10 236.
+TEST(CacheStages, OctreeStopsWithinALevelAtTheSameBlockAtAnyThreadCount) {
+  Mesh m = test::sphere(1.0, 7);
+  std::unique_ptr<TracedScene> scene = TracedScene::build(m, triangulate(m));
+  SamplePoints points = vertex_points(m, vertex_normals(m), scene->frame());
+  const TriangleBvh bvh(scene->local_positions(), scene->triangles());
+  OctreeOptions options = octree_options_of(CacheOptions{});
+  options.box_size = 4;  // many small boxes: levels of several blocks
+  const AmbientOctree whole(points, &bvh, options);
+  ASSERT_FALSE(whole.stopped_early());
+  ASSERT_GT(whole.leaves().size(), 4000u) << "too few boxes for a level of several blocks";
+  options.stop_above_corners = whole.leaves().size() / 2;
+  uint64_t corners[2], tests[2];
+  for (int threads : {1, 2}) {
+    ThreadLimit limit(threads);
+    const AmbientOctree cut(points, &bvh, options);
+    ASSERT_TRUE(cut.stopped_early());
+    corners[threads - 1] = cut.distinct_corners();
+    tests[threads - 1] = cut.box_tests();
+  }
+  std::printf("[octree] %zu leaves in full (%llu box tests); stop above %llu: at %llu (%llu box tests)\n",
+              whole.leaves().size(), (unsigned long long)whole.box_tests(),
+              (unsigned long long)options.stop_above_corners, (unsigned long long)corners[0],
+              (unsigned long long)tests[0]);
+  EXPECT_EQ(corners[0], corners[1]);
+  EXPECT_EQ(tests[0], tests[1]);
+  EXPECT_GT(corners[0], options.stop_above_corners);
+  EXPECT_LE(corners[0], options.stop_above_corners + 7 * 512);
+  EXPECT_LT(tests[0], whole.box_tests());
 }
 
 TEST(CacheStages, FirstRecordsAreAnIndependentSetWithinTheirRings) {
