@@ -130,6 +130,24 @@ TEST(Triangulation, ConcavePolygonsGetTrianglesThatDoNotOverlap) {
   for (uint32_t k = 0; k < 4; ++k) EXPECT_EQ(fan.source_corners[k], (std::array<uint32_t, 3>{0, k + 1, k + 2}));
 }
 
+// The check (what `aobox info` and the report print) counts the triangles
+// triangulate gives: a concave face whose ear has no area (corners on a
+// straight line) loses that triangle. The fuzzer's OFF file (fuzz_load_bake
+// at 9be7c1a): the check said 12 triangles where 11 were traced.
+TEST(Triangulation, CheckCountsTheTrianglesTriangulateGives) {
+  const std::string path = test::temp_dir("straight-ear") + "/fuzzed.off";
+  test::write_text(path,
+                   "8 6 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 01 1\n4 0 3 2 1\n4 4 5 6 7\n4 01\n4 0 3 2 1\n"
+                   "4 4 5 6 7\n4 0 1 5 4\n4 1 2 6 5\n4 2 3 7 6\n4 3 0 4 7\n");
+  const Mesh m = read_mesh(path);
+  const Triangulation t = triangulate(m);
+  size_t by_face = 0;
+  for (size_t f = 0; f < m.face_count(); ++f) by_face += face_triangle_count(m, f);
+  EXPECT_EQ(by_face, t.triangles.size());
+  EXPECT_EQ(check_mesh(m).triangles, t.triangles.size());
+  EXPECT_LT(t.triangles.size(), 12u) << "no face lost its flat ear: the case no longer tests it";
+}
+
 // Every triangle's source corners are corners of its source face, in the
 // face's order, and name the triangle's vertices: what texel points read UVs
 // through. A quad, a pentagon and a face of two corners (no triangle).

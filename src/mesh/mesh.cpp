@@ -115,6 +115,12 @@ std::vector<std::array<uint32_t, 3>> polygon_triangles(const Mesh& mesh, uint32_
 
 }  // namespace
 
+size_t face_triangle_count(const Mesh& mesh, size_t f) {
+  const uint32_t n = mesh.face_size(f);
+  if (n < 3) return 0;
+  return n == 3 ? 1 : polygon_triangles(mesh, mesh.face_offsets[f], n).size();
+}
+
 Triangulation triangulate(const Mesh& mesh) {
   Triangulation t;
   t.triangles.reserve(mesh.corner_count());

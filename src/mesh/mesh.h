@@ -70,4 +70,9 @@ struct Triangulation {
 // cover the hole). A face of fewer than 3 corners gets no triangle.
 Triangulation triangulate(const Mesh& mesh);
 
+// How many triangles triangulate gives face f: n - 2 for a face of n
+// corners, fewer for a concave one with corners on a straight line (their
+// ears have no area and are dropped), 0 below 3 corners.
+size_t face_triangle_count(const Mesh& mesh, size_t f);
+
 }  // namespace aobox

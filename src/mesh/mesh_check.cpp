@@ -229,9 +229,10 @@ MeshCheck check_mesh(const Mesh& mesh, std::vector<Vec3f>* normals_out, VertexRi
   c.read_notes = mesh.read_notes;
 
   for (size_t f = 0; f < mesh.face_count(); ++f) {
-    uint32_t n = mesh.face_size(f);
-    c.triangles += n - 2;
-    if (n > 3) ++c.non_triangle_faces;
+    // As triangulate cuts it (the fuzzer found a concave face whose
+    // collinear corners it drops: 12 counted, fewer traced).
+    c.triangles += face_triangle_count(mesh, f);
+    if (mesh.face_size(f) > 3) ++c.non_triangle_faces;
   }
   std::atomic<size_t> degenerate{0};
   auto count_degenerate = [&](size_t f, const Vec3d& area_normal) {
