@@ -331,8 +331,7 @@ bool bake_directly_before_building(const TracedScene& scene, const SamplePoints&
   if (direct_limit_rays(clamped) <= 0) return false;
   const int cell_count = CubeCells(clamped.buffer_resolution).count();
   const AmbientOctree sizes_only(points, nullptr, octree_options_deciding(resolved, cell_count, points.size()));
-  const double lower_bound = buffer_rays_of_corners(sizes_only.distinct_corners(), cell_count, resolved.cell_rays,
-                                                    points.size());
+  const double lower_bound = predict_buffer_rays(sizes_only, cell_count, resolved.cell_rays, points.size());
   if (!sharing_cannot_pay(clamped, lower_bound)) return false;
   stats.points = points.size();
   add_octree_stats(sizes_only, stats);

@@ -663,10 +663,7 @@ std::vector<float> bake_texels_adaptively(const TracedScene& scene, const TexelG
   }
   // What no cell could fill (cells of spacing 1 have no texel inside).
   fill_border_texels(scene, points, grid, options, image, stats);
-  std::vector<uint32_t> rest;
-  for (size_t t = 0; t < image.state.size(); ++t)
-    if (image.state[t] == kUnknown) rest.push_back(uint32_t(t));
-  rest = texels_of_shard(grid, options, std::move(rest));
+  const std::vector<uint32_t> rest = texels_of_shard(grid, options, unknown_texels(image));
   compute_texels(scene, points, grid, options, rest, InsideTests::near_found_inside, image, sample_values, stats);
   stats.computed_per_step.back() += rest.size();
   counter.add(1);

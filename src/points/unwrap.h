@@ -28,7 +28,8 @@ struct UnwrapStats {
 // in opposite directions form a chart, projected onto that axis' plane without
 // mirroring or folding; charts' rectangles are shelf-packed, largest first, at the
 // largest common scale that fits (bisection). Throws aobox::Error (usage)
-// when the charts' margins alone do not fit at options.resolution.
+// when the charts and their margins do not fit at options.resolution with
+// the largest chart at least a texel across.
 Mesh unwrap_mesh(const Mesh& mesh, const UnwrapOptions& options = {}, UnwrapStats* stats = nullptr);
 
 }  // namespace aobox
