@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstring>
 
+#include "cache/texel_border.h"
+#include "cache/texel_image.h"
 #include "core/parallel.h"
 #include "core/sampling.h"
 #include "reference/monte_carlo.h"
@@ -11,13 +13,6 @@
 namespace aobox {
 
 namespace {
-
-// kNotBaked: outside every chart; kFoundInside: inside geometry (no cell
-// reads it; filled by the lightmap from its neighbours, whether or not its
-// rays were traced before it was found so).
-enum TexelState : uint8_t { kNotBaked = 0, kUnknown = 1, kComputed = 2, kInterpolated = 3, kFoundInside = 4 };
-
-bool not_baked(uint8_t state) { return state == kNotBaked || state == kFoundInside; }
 
 // A cell of kCentreCheckFrom or more texels a side is interpolated only
 // when its computed centre texel is within kCentreShare of the spread of
@@ -30,39 +25,6 @@ bool not_baked(uint8_t state) { return state == kNotBaked || state == kFoundInsi
 // (0.00673 -> 0.00671), at 11%, 7% and 15% fewer rays (docs/lightmaps.md).
 constexpr int kCentreCheckFrom = 8;
 constexpr float kCentreShare = 0.5f;
-
-// Per image texel: its state, value, first sample, position and normal.
-struct TexelImage {
-  int width = 0, height = 0;
-  std::vector<uint8_t> state;
-  std::vector<float> value;
-  std::vector<uint32_t> first_sample;  // UINT32_MAX: not baked
-  std::vector<uint32_t> texel_of_sample;
-  std::vector<uint8_t> largest_cell;  // per texel: the largest cell its chart interpolates (chart_cell_limits)
-
-  size_t index(int x, int y) const { return size_t(y) * size_t(width) + size_t(x); }
-  bool inside_image(int x, int y) const { return x >= 0 && y >= 0 && x < width && y < height; }
-};
-
-TexelImage make_texel_image(const TexelGrid& grid) {
-  TexelImage image;
-  image.width = grid.width;
-  image.height = grid.height;
-  const size_t count = size_t(grid.width) * size_t(grid.height);
-  image.state.assign(count, kNotBaked);
-  image.value.assign(count, 0.0f);
-  image.first_sample.assign(count, UINT32_MAX);
-  uint32_t next = 0;
-  for (size_t g = 0; g < grid.texels->size(); ++g) {
-    if ((*grid.inside)[g]) continue;
-    uint32_t t = (*grid.texels)[g];
-    image.state[t] = kUnknown;
-    image.first_sample[t] = next;
-    next += uint32_t(grid.samples_per_texel);
-    image.texel_of_sample.insert(image.texel_of_sample.end(), grid.samples_per_texel, t);
-  }
-  return image;
-}
 
 // A chart interpolates cells of s texels a side only when it has room for
 // kCellsPerChart of them (s^2 kCellsPerChart texels): in a small chart
@@ -310,15 +272,6 @@ std::vector<uint32_t> texels_of_shard(const TexelGrid& grid, const TexelGatherOp
   return texels;
 }
 
-// Whether corner texel c may be read at texel t: on one smooth patch with it.
-bool corner_serves(const SamplePoints& points, const TexelImage& image, size_t c, size_t t, float texel_distance,
-                   float cos_normal, float reach) {
-  uint32_t pc = image.first_sample[c], pt = image.first_sample[t];
-  if (dot(points.normal[pc], points.normal[pt]) < cos_normal) return false;
-  float limit = reach * texel_distance * std::fmax(points.spacing[pt], points.spacing[pc]);
-  return length(points.position[pc] - points.position[pt]) <= limit;
-}
-
 // Whether the four corners of the cell [x0, x0 + s] x [y0, y0 + s] (clamped
 // to the image) are computed and agree within the spread.
 // A corner outside every chart (an empty texel) is left out: at a chart's
@@ -480,143 +433,6 @@ std::vector<std::pair<int, int>> child_cells(const std::vector<std::pair<int, in
         if (image.inside_image(x, y)) children.push_back({x, y});
       }
   return children;
-}
-
-// A texel no cell could fill, at a chart's border, is read from the texels
-// around it on the mesh (its sample's neighbours: the adjacent texels of its
-// chart and those across UV seams) when at least kMinNeighbours of them are
-// known from this pass's start, face within normal_degrees of it, lie within
-// reach x footprint and agree within the spread: their mean. Per-triangle
-// charts (the cellar) leave a third of the texels on chart borders otherwise.
-constexpr int kMinNeighbours = 3;
-
-// Which known neighbours a border texel reads.
-enum class NeighbourSources { computed, known };
-
-// The mean of t's computed (or, with `known`, computed and interpolated) mesh
-// neighbours when at least kMinNeighbours of them face its way, lie within
-// reach and agree within the spread, else < 0.
-float neighbour_mean(const SamplePoints& points, const TexelGatherOptions& options, const TexelImage& image, size_t t,
-                     float cos_normal, NeighbourSources sources) {
-  const uint32_t p = image.first_sample[t];
-  float lo = INFINITY, hi = -INFINITY;
-  double sum = 0;
-  int count = 0;
-  for (uint32_t i = points.neighbor_offsets[p]; i < points.neighbor_offsets[p + 1]; ++i) {
-    const uint32_t q = points.neighbors[i], u = image.texel_of_sample[q];
-    const bool usable =
-        image.state[u] == kComputed || (sources == NeighbourSources::known && image.state[u] == kInterpolated);
-    if (u == t || !usable) continue;
-    if (dot(points.normal[q], points.normal[p]) < cos_normal ||
-        length(points.position[q] - points.position[p]) > options.reach * 1.5f * points.spacing[p])
-      return -1.0f;
-    lo = std::fmin(lo, image.value[u]);
-    hi = std::fmax(hi, image.value[u]);
-    sum += image.value[u];
-    ++count;
-  }
-  return count >= kMinNeighbours && hi - lo <= options.spread ? float(sum / double(count)) : -1.0f;
-}
-
-// neighbour_mean of each of the unknown texels listed (< 0 where it has
-// none), in parallel: it reads known texels only.
-std::vector<float> neighbour_means(const SamplePoints& points, const TexelGatherOptions& options,
-                                   const TexelImage& image, const std::vector<uint32_t>& unknown,
-                                   NeighbourSources sources) {
-  const float cos_normal = std::cos(options.normal_degrees * kPi / 180.0f);
-  std::vector<float> mean(unknown.size(), -1.0f);
-  parallel_for(unknown.size(), 1024, [&](size_t b, size_t e) {
-    for (size_t i = b; i < e; ++i) mean[i] = neighbour_mean(points, options, image, unknown[i], cos_normal, sources);
-  });
-  return mean;
-}
-
-// Fills the listed unknown texels that their computed neighbours can read;
-// returns those left unknown, in order.
-std::vector<uint32_t> fill_from_neighbours(const SamplePoints& points, const TexelGatherOptions& options,
-                                           const std::vector<uint32_t>& unknown, TexelImage& image) {
-  const std::vector<float> mean = neighbour_means(points, options, image, unknown, NeighbourSources::computed);
-  std::vector<uint32_t> left;
-  for (size_t i = 0; i < unknown.size(); ++i) {
-    if (!(mean[i] >= 0)) {
-      left.push_back(unknown[i]);
-      continue;
-    }
-    image.value[unknown[i]] = mean[i];
-    image.state[unknown[i]] = kInterpolated;
-  }
-  return left;
-}
-
-// A border texel that fill_from_neighbours could not read (fewer than three
-// computed neighbours) is estimated from its computed and interpolated mesh
-// neighbours alike, then checked with a probe: kProbeRays Monte Carlo rays of
-// its own, an eighth of a computed texel's at the default preset. The
-// estimate stands when the probe is within kProbeTolerance of it; otherwise
-// the texel is computed in full. The probe catches what the neighbours
-// cannot see: a texel at a contact or in a crevice one texel wide reads 0.5
-// below all of its neighbours. On the cellar (1024^2, D = 10%) without the
-// probe: max error 0.55, RMSE 0.0106; 8 rays within 0.3: max 0.39; 16 rays
-// within 0.12 to 0.2 (and 32 within 0.12): max 0.25 as before the probes,
-// RMSE 0.0079 against 0.0076, computed texels 32.5% -> 25.8%
-// (docs/lightmaps.md; Lightmap.ProbedBorderTexelsStayWithinTheirProbe).
-constexpr uint32_t kProbeRays = 16;
-constexpr float kProbeTolerance = 0.15f;
-
-// Estimates every listed unknown texel it can, probes the estimates (in one
-// Monte Carlo batch, seeded apart from the computed texels), and keeps those
-// the probe confirms.
-void fill_with_probes(const TracedScene& scene, const SamplePoints& points, const TexelGrid& grid,
-                      const TexelGatherOptions& options, const std::vector<uint32_t>& unknown, TexelImage& image,
-                      TexelGatherStats& stats) {
-  const std::vector<float> estimate = neighbour_means(points, options, image, unknown, NeighbourSources::known);
-  std::vector<uint32_t> candidates, probe_samples;
-  std::vector<float> candidate_estimate;
-  for (size_t i = 0; i < unknown.size(); ++i)
-    if (estimate[i] >= 0) {
-      candidates.push_back(unknown[i]);
-      candidate_estimate.push_back(estimate[i]);
-      probe_samples.push_back(image.first_sample[unknown[i]] + uint32_t(grid.samples_per_texel / 2));
-    }
-  if (candidates.empty()) return;
-  MonteCarloOptions mc;
-  mc.rays = kProbeRays;
-  mc.seed = options.seed ^ 0x9e3779b97f4a7c15ull;  // directions apart from the texel's own computation
-  mc.max_distance = options.max_distance;
-  // MPI ranks split the probes (a probe's value depends only on its
-  // sample's index and the seed); a shard traces all of them, since every
-  // texel's state depends on them.
-  const WorkShare& share = options.share && options.share->exchanges() ? *options.share : whole_work();
-  const std::vector<float> probe =
-      bake_monte_carlo_subset_share(scene, scene.frame(), points, mc, probe_samples, share);
-  stats.rays += uint64_t(probe_samples.size()) * kProbeRays;
-  for (size_t i = 0; i < candidates.size(); ++i) {
-    if (std::fabs(probe[i] - candidate_estimate[i]) > kProbeTolerance) continue;
-    image.value[candidates[i]] = candidate_estimate[i];
-    image.state[candidates[i]] = kInterpolated;
-  }
-  stats.texels_probed += candidates.size();
-}
-
-// The unknown texels, ascending.
-std::vector<uint32_t> unknown_texels(const TexelImage& image) {
-  std::vector<uint32_t> unknown;
-  for (size_t t = 0; t < image.state.size(); ++t)
-    if (image.state[t] == kUnknown) unknown.push_back(uint32_t(t));
-  return unknown;
-}
-
-// The border texels no cell filled: read from their computed mesh
-// neighbours where those agree, then from their known ones where a probe
-// confirms it. Only the unknown texels are visited: after the last level
-// there are usually none (the cellar's second pass over its 1024^2 image
-// and the probes' set-up cost 4% of its bake).
-void fill_border_texels(const TracedScene& scene, const SamplePoints& points, const TexelGrid& grid,
-                        const TexelGatherOptions& options, TexelImage& image, TexelGatherStats& stats) {
-  const std::vector<uint32_t> unknown = unknown_texels(image);
-  if (unknown.empty()) return;
-  const std::vector<uint32_t> left = fill_from_neighbours(points, options, unknown, image);
-  fill_with_probes(scene, points, grid, options, left, image, stats);
 }
 
 }  // namespace
