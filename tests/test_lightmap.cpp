@@ -293,6 +293,38 @@ TEST(Lightmap, CacheInterpolatesMostOfALargeFlatChart) {
   EXPECT_GT(shadowed, 0.05 * R * R);  // the scene has a shadow to interpolate
 }
 
+// Texels read along lines (cache/texel_lines.h): a box standing on the
+// floor casts contact shadows that change across its sides and not along
+// them. The cells over them fail; the texels between two agreeing texels
+// along a side are read from those, each checked by a probe of its own, and
+// the lightmap stays within the accuracy of one read texel by texel.
+TEST(Lightmap, ContactShadowsAreReadAlongTheirLines) {
+  const int R = 128;
+  Mesh m = test::uv_floor_with_box({0.7, 0.7, 0.0}, {1.3, 1.3, 0.4});  // standing: four contact lines
+  std::string dir = test::temp_dir("lm-lines");
+  BakeJob job;
+  job.input = write_uv_mesh(dir, "mesh.obj", m);
+  job.distance.value = 0.5;
+  job.lightmap.texels = R;
+  BakeSummary cache = bake_cache_and_monte_carlo(job, dir, 1024);
+  const CacheStats& s = cache.cache_stats;
+  EXPECT_GT(s.texels_on_lines, 30u);  // 55 measured; 0 without the stage
+  Lightmap a = read_lightmap_exr(dir + "/cache.exr").map, b = read_lightmap_exr(dir + "/mc.exr").map;
+  ASSERT_EQ(a.value.size(), b.value.size());
+  double sum = 0, baked = 0;
+  float worst = 0;
+  for (size_t i = 0; i < a.value.size(); ++i) {
+    if (a.state[i] != TexelState::baked || b.state[i] != TexelState::baked) continue;
+    const float e = std::fabs(a.value[i] - b.value[i]);
+    worst = std::max(worst, e);
+    sum += double(e) * e;
+    ++baked;
+  }
+  ASSERT_GT(baked, 0.5 * R * R);
+  EXPECT_LT(std::sqrt(sum / baked), 0.02);  // 0.0060 measured
+  EXPECT_LT(worst, 0.2f);                   // 0.074 measured
+}
+
 // The texel gather's cell limit per chart (texel_gather.cpp,
 // kCellsPerChart = 64): an open plane, one chart, everything agreeing. At
 // 24^2 (576 texels, room for 36 cells of 4) it interpolates cells of 2 at

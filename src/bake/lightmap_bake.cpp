@@ -174,6 +174,7 @@ std::vector<float> bake_lightmap_cache(LightmapSamples& samples, const CacheOpti
     stats->texels_computed = gather.texels_computed;
     stats->texels_interpolated = gather.texels_interpolated;
     stats->texels_probed = gather.texels_probed;
+    stats->texels_on_lines = gather.texels_on_lines;
     stats->rays_texels = gather.rays;
     stats->texels_inside = gather.inside.size();
     stats->seconds_texels = clock.seconds();

@@ -68,6 +68,7 @@ std::map<std::string, double> CacheStats::as_map() const {
       {"texels_computed", double(texels_computed)},
       {"texels_interpolated", double(texels_interpolated)},
       {"texels_probed", double(texels_probed)},
+      {"texels_on_lines", double(texels_on_lines)},
       {"rays_texels", double(rays_texels)},
       {"texels_inside", double(texels_inside)},
       {"predicted_buffer_rays", predicted_buffer_rays},

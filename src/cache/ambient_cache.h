@@ -107,6 +107,7 @@ struct CacheStats {
   // Texels the lazy inside test found inside geometry (their rays are in rays_texels).
   uint64_t texels_computed = 0, texels_interpolated = 0, rays_texels = 0, texels_inside = 0;
   uint64_t texels_probed = 0;   // border texels estimated from neighbours and checked by a 16-ray probe
+  uint64_t texels_on_lines = 0; // texels estimated along a line through them, checked so too
   uint64_t box_tests = 0;       // box visibility tests run (refinement + near field)
   uint64_t buffers_inside = 0;  // buffers rejected as inside a closed solid
   uint32_t max_depth = 0;

@@ -76,37 +76,30 @@ std::vector<uint32_t> fill_from_neighbours(const SamplePoints& points, const Tex
   return left;
 }
 
-// A border texel that fill_from_neighbours could not read (fewer than three
-// computed neighbours) is estimated from its computed and interpolated mesh
-// neighbours alike, then checked with a probe: kProbeRays Monte Carlo rays of
-// its own, an eighth of a computed texel's at the default preset. The
-// estimate stands when the probe is within kProbeTolerance of it; otherwise
-// the texel is computed in full. The probe catches what the neighbours
-// cannot see: a texel at a contact or in a crevice one texel wide reads 0.5
-// below all of its neighbours. On the cellar (1024^2, D = 10%) without the
-// probe: max error 0.55, RMSE 0.0106; 8 rays within 0.3: max 0.39; 16 rays
-// within 0.12 to 0.2 (and 32 within 0.12): max 0.25 as before the probes,
-// RMSE 0.0079 against 0.0076, computed texels 32.5% -> 25.8%
-// (docs/lightmaps.md; Lightmap.ProbedBorderTexelsStayWithinTheirProbe).
-constexpr uint32_t kProbeRays = 16;
-constexpr float kProbeTolerance = 0.15f;
-
-// Estimates every listed unknown texel it can, probes the estimates (in one
-// Monte Carlo batch, seeded apart from the computed texels), and keeps those
-// the probe confirms.
+// Estimates every listed unknown texel it can from its computed and
+// interpolated mesh neighbours alike (they must agree), and keeps those a
+// probe confirms (keep_probed_estimates).
 void fill_with_probes(const TracedScene& scene, const SamplePoints& points, const TexelGrid& grid,
                       const TexelGatherOptions& options, const std::vector<uint32_t>& unknown, TexelImage& image,
                       TexelGatherStats& stats) {
   const std::vector<float> estimate = neighbour_means(points, options, image, unknown, NeighbourSources::known);
+  stats.texels_probed += keep_probed_estimates(scene, points, grid, options, unknown, estimate, image, stats);
+}
+
+}  // namespace
+
+size_t keep_probed_estimates(const TracedScene& scene, const SamplePoints& points, const TexelGrid& grid,
+                             const TexelGatherOptions& options, const std::vector<uint32_t>& texels,
+                             const std::vector<float>& estimate, TexelImage& image, TexelGatherStats& stats) {
   std::vector<uint32_t> candidates, probe_samples;
   std::vector<float> candidate_estimate;
-  for (size_t i = 0; i < unknown.size(); ++i)
+  for (size_t i = 0; i < texels.size(); ++i)
     if (estimate[i] >= 0) {
-      candidates.push_back(unknown[i]);
+      candidates.push_back(texels[i]);
       candidate_estimate.push_back(estimate[i]);
-      probe_samples.push_back(image.first_sample[unknown[i]] + uint32_t(grid.samples_per_texel / 2));
+      probe_samples.push_back(image.first_sample[texels[i]] + uint32_t(grid.samples_per_texel / 2));
     }
-  if (candidates.empty()) return;
+  if (candidates.empty()) return 0;
   MonteCarloOptions mc;
   mc.rays = kProbeRays;
   mc.seed = options.seed ^ 0x9e3779b97f4a7c15ull;  // directions apart from the texel's own computation
@@ -123,10 +116,8 @@ void fill_with_probes(const TracedScene& scene, const SamplePoints& points, cons
     image.value[candidates[i]] = candidate_estimate[i];
     image.state[candidates[i]] = kInterpolated;
   }
-  stats.texels_probed += candidates.size();
+  return candidates.size();
 }
-
-}  // namespace
 
 void fill_border_texels(const TracedScene& scene, const SamplePoints& points, const TexelGrid& grid,
                         const TexelGatherOptions& options, TexelImage& image, TexelGatherStats& stats) {

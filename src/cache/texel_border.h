@@ -16,4 +16,26 @@ namespace aobox {
 void fill_border_texels(const TracedScene& scene, const SamplePoints& points, const TexelGrid& grid,
                         const TexelGatherOptions& options, TexelImage& image, TexelGatherStats& stats);
 
+// A texel estimated from its neighbours is checked with a probe: kProbeRays
+// Monte Carlo rays of its own, an eighth of a computed texel's at the
+// default preset. The estimate stands when the probe is within
+// kProbeTolerance of it; otherwise the texel stays unknown and is computed
+// in full. The probe catches what the neighbours cannot see: a texel at a
+// contact or in a crevice one texel wide reads 0.5 below all of its
+// neighbours. On the cellar (1024^2, D = 10%), border texels without the
+// probe: max error 0.55, RMSE 0.0106; 8 rays within 0.3: max 0.39; 16 rays
+// within 0.12 to 0.2 (and 32 within 0.12): max 0.25 as before the probes,
+// RMSE 0.0079 against 0.0076, computed texels 32.5% -> 25.8%
+// (docs/lightmaps.md; Lightmap.ProbedBorderTexelsStayWithinTheirProbe).
+constexpr uint32_t kProbeRays = 16;
+constexpr float kProbeTolerance = 0.15f;
+
+// Probes texels[i] for every i with estimate[i] >= 0 (in one Monte Carlo
+// batch, seeded apart from the computed texels; split among MPI ranks) and
+// makes those the probe confirms interpolated, at their estimate. Adds the
+// probes' rays to stats.rays; returns the texels probed.
+size_t keep_probed_estimates(const TracedScene& scene, const SamplePoints& points, const TexelGrid& grid,
+                             const TexelGatherOptions& options, const std::vector<uint32_t>& texels,
+                             const std::vector<float>& estimate, TexelImage& image, TexelGatherStats& stats);
+
 }  // namespace aobox

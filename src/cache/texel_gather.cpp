@@ -6,6 +6,7 @@
 
 #include "cache/texel_border.h"
 #include "cache/texel_image.h"
+#include "cache/texel_lines.h"
 #include "core/parallel.h"
 #include "core/sampling.h"
 #include "reference/monte_carlo.h"
@@ -435,6 +436,33 @@ std::vector<std::pair<int, int>> child_cells(const std::vector<std::pair<int, in
   return children;
 }
 
+// The texels of the split cells of 2, their edges' middles and their
+// centres, read along lines where they can be (texel_lines.h): first any of
+// them between two known texels; then the edge texels left are computed;
+// then the centres again, now also between two edge texels just computed
+// (across a contact line the edges are computed, and the centre is read
+// along it); the centres left are computed. Returns the texels computed.
+// On the FZK house (2048^2, D = 10%) the texels computed fell from 343 k
+// to 260 k at the same RMSE (docs/lightmaps.md).
+size_t compute_last_level(const TracedScene& scene, const SamplePoints& points, const TexelGrid& grid,
+                          const TexelGatherOptions& options, const std::vector<std::pair<int, int>>& split,
+                          TexelImage& image, std::vector<float>& sample_values, TexelGatherStats& stats) {
+  stats.texels_on_lines += fill_along_lines(scene, points, grid, options, image, stats);
+  // The cells of 2 start at even columns and rows: their centres are odd in both.
+  std::vector<uint32_t> edges, centres;
+  for (uint32_t t : lattice_texels(image, split, 1)) {
+    const uint32_t x = t % uint32_t(image.width), y = t / uint32_t(image.width);
+    (x % 2 == 1 && y % 2 == 1 ? centres : edges).push_back(t);
+  }
+  compute_texels(scene, points, grid, options, edges, InsideTests::near_found_inside, image, sample_values, stats);
+  stats.texels_on_lines += fill_along_lines(scene, points, grid, options, image, stats);
+  std::vector<uint32_t> left;
+  for (uint32_t t : centres)
+    if (image.state[t] == kUnknown) left.push_back(t);
+  compute_texels(scene, points, grid, options, left, InsideTests::near_found_inside, image, sample_values, stats);
+  return edges.size() + left.size();
+}
+
 }  // namespace
 
 std::vector<float> bake_texels_adaptively(const TracedScene& scene, const TexelGrid& grid, const SamplePoints& points,
@@ -469,11 +497,17 @@ std::vector<float> bake_texels_adaptively(const TracedScene& scene, const TexelG
     std::vector<uint32_t> centres = centres_to_check(options, cells, s, image);
     compute_texels(scene, points, grid, options, centres, InsideTests::near_found_inside, image, sample_values, stats);
     std::vector<std::pair<int, int>> split = interpolate_cells(points, options, cells, s, image);
-    // Before the last level computes every texel left, the chart borders try their mesh neighbours.
-    if (s == 2) fill_border_texels(scene, points, grid, options, image, stats);
-    std::vector<uint32_t> next = lattice_texels(image, split, s / 2);
-    compute_texels(scene, points, grid, options, next, InsideTests::near_found_inside, image, sample_values, stats);
-    stats.computed_per_step.push_back(centres.size() + next.size());
+    size_t computed = centres.size();
+    if (s == 2) {
+      // Before the last level computes its texels, the chart borders try their mesh neighbours.
+      fill_border_texels(scene, points, grid, options, image, stats);
+      computed += compute_last_level(scene, points, grid, options, split, image, sample_values, stats);
+    } else {
+      const std::vector<uint32_t> next = lattice_texels(image, split, s / 2);
+      compute_texels(scene, points, grid, options, next, InsideTests::near_found_inside, image, sample_values, stats);
+      computed += next.size();
+    }
+    stats.computed_per_step.push_back(computed);
     cells = child_cells(split, s / 2, image);
     counter.add(1);
   }

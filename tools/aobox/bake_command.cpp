@@ -36,10 +36,11 @@ void print_cache_stats(const CacheStats& s) {
   if (s.texels_computed + s.texels_interpolated > 0) {  // a lightmap: the texel gather
     const double texels = double(s.texels_computed + s.texels_interpolated);
     fmt::print(stderr,
-               "aobox cache: texels computed {} ({:.1f}%), interpolated {} ({:.1f}%; {} border texels probed); rays "
-               "per sample {:.1f}; seconds {:.3f}\n",
+               "aobox cache: texels computed {} ({:.1f}%), interpolated {} ({:.1f}%; {} border texels and {} along "
+               "lines probed); rays per sample {:.1f}; seconds {:.3f}\n",
                s.texels_computed, 100.0 * double(s.texels_computed) / texels, s.texels_interpolated,
-               100.0 * double(s.texels_interpolated) / texels, s.texels_probed, per_point(s.rays_texels),
+               100.0 * double(s.texels_interpolated) / texels, s.texels_probed, s.texels_on_lines,
+               per_point(s.rays_texels),
                s.seconds_texels);
     return;
   }
