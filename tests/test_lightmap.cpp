@@ -308,7 +308,7 @@ TEST(Lightmap, ContactShadowsAreReadAlongTheirLines) {
   job.lightmap.texels = R;
   BakeSummary cache = bake_cache_and_monte_carlo(job, dir, 1024);
   const CacheStats& s = cache.cache_stats;
-  EXPECT_GT(s.texels_on_lines, 30u);  // 55 measured; 0 without the stage
+  EXPECT_GT(s.texels_on_lines, 60u);  // 153 measured; 0 without the stage
   Lightmap a = read_lightmap_exr(dir + "/cache.exr").map, b = read_lightmap_exr(dir + "/mc.exr").map;
   ASSERT_EQ(a.value.size(), b.value.size());
   double sum = 0, baked = 0;
@@ -321,15 +321,17 @@ TEST(Lightmap, ContactShadowsAreReadAlongTheirLines) {
     ++baked;
   }
   ASSERT_GT(baked, 0.5 * R * R);
-  EXPECT_LT(std::sqrt(sum / baked), 0.02);  // 0.0060 measured
+  EXPECT_LT(std::sqrt(sum / baked), 0.02);  // 0.0062 measured
   EXPECT_LT(worst, 0.2f);                   // 0.074 measured
 }
 
 // The texel gather's cell limit per chart (texel_gather.cpp,
 // kCellsPerChart = 64): an open plane, one chart, everything agreeing. At
 // 24^2 (576 texels, room for 36 cells of 4) it interpolates cells of 2 at
-// most, so a quarter of its texels are computed; at 64^2 (room for 256) it
-// interpolates cells of 4 and computes about a sixteenth.
+// most, so a quarter of its texels are the cells' corners: computed, or
+// read along a line between the 4-lattice's (texel_lines.h) and probed; at
+// 64^2 (room for 256) it interpolates cells of 4 and computes about a
+// sixteenth, reading none along lines.
 TEST(Lightmap, SmallChartsInterpolateOnlySmallCells) {
   const Mesh plane = test::uv_plane(4);
   std::string dir = test::temp_dir("lm-cells");
@@ -342,7 +344,7 @@ TEST(Lightmap, SmallChartsInterpolateOnlySmallCells) {
     job.cache = cache_preset("default");
     job.output = dir + "/cache.exr";
     const CacheStats s = run_bake(job).cache_stats;
-    return double(s.texels_computed) / double(s.texels_computed + s.texels_interpolated);
+    return double(s.texels_computed + s.texels_on_lines) / double(s.texels_computed + s.texels_interpolated);
   };
   const double small = computed_share(24), large = computed_share(64);
   EXPECT_GT(small, 0.25);  // the 2-lattice: 13^2 of 24^2 texels

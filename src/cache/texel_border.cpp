@@ -33,7 +33,7 @@ float neighbour_mean(const SamplePoints& points, const TexelGatherOptions& optio
   for (uint32_t i = points.neighbor_offsets[p]; i < points.neighbor_offsets[p + 1]; ++i) {
     const uint32_t q = points.neighbors[i], u = image.texel_of_sample[q];
     const bool usable =
-        image.state[u] == kComputed || (sources == NeighbourSources::known && image.state[u] == kInterpolated);
+        image.state[u] == kComputed || (sources == NeighbourSources::known && known(image.state[u]));
     if (u == t || !usable) continue;
     if (dot(points.normal[q], points.normal[p]) < cos_normal ||
         length(points.position[q] - points.position[p]) > options.reach * 1.5f * points.spacing[p])
@@ -83,14 +83,15 @@ void fill_with_probes(const TracedScene& scene, const SamplePoints& points, cons
                       const TexelGatherOptions& options, const std::vector<uint32_t>& unknown, TexelImage& image,
                       TexelGatherStats& stats) {
   const std::vector<float> estimate = neighbour_means(points, options, image, unknown, NeighbourSources::known);
-  stats.texels_probed += keep_probed_estimates(scene, points, grid, options, unknown, estimate, image, stats);
+  stats.texels_probed += keep_probed_estimates(scene, points, grid, options, unknown, estimate, kInterpolated, image, stats);
 }
 
 }  // namespace
 
 size_t keep_probed_estimates(const TracedScene& scene, const SamplePoints& points, const TexelGrid& grid,
                              const TexelGatherOptions& options, const std::vector<uint32_t>& texels,
-                             const std::vector<float>& estimate, TexelImage& image, TexelGatherStats& stats) {
+                             const std::vector<float>& estimate, TexelState confirmed, TexelImage& image,
+                             TexelGatherStats& stats) {
   std::vector<uint32_t> candidates, probe_samples;
   std::vector<float> candidate_estimate;
   for (size_t i = 0; i < texels.size(); ++i)
@@ -114,7 +115,7 @@ size_t keep_probed_estimates(const TracedScene& scene, const SamplePoints& point
   for (size_t i = 0; i < candidates.size(); ++i) {
     if (std::fabs(probe[i] - candidate_estimate[i]) > kProbeTolerance) continue;
     image.value[candidates[i]] = candidate_estimate[i];
-    image.state[candidates[i]] = kInterpolated;
+    image.state[candidates[i]] = confirmed;
   }
   return candidates.size();
 }

@@ -32,10 +32,11 @@ constexpr float kProbeTolerance = 0.15f;
 
 // Probes texels[i] for every i with estimate[i] >= 0 (in one Monte Carlo
 // batch, seeded apart from the computed texels; split among MPI ranks) and
-// makes those the probe confirms interpolated, at their estimate. Adds the
-// probes' rays to stats.rays; returns the texels probed.
+// gives those the probe confirms their estimate and the state `confirmed`.
+// Adds the probes' rays to stats.rays; returns the texels probed.
 size_t keep_probed_estimates(const TracedScene& scene, const SamplePoints& points, const TexelGrid& grid,
                              const TexelGatherOptions& options, const std::vector<uint32_t>& texels,
-                             const std::vector<float>& estimate, TexelImage& image, TexelGatherStats& stats);
+                             const std::vector<float>& estimate, TexelState confirmed, TexelImage& image,
+                             TexelGatherStats& stats);
 
 }  // namespace aobox

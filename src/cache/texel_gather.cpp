@@ -287,7 +287,7 @@ bool corners_agree(const TexelGatherOptions& options, int x0, int y0, int s, con
   for (int k = 0; k < 4; ++k) {
     size_t c = image.index(xs[k & 1], ys[k >> 1]);
     if (not_baked(image.state[c])) continue;
-    if (image.state[c] != kComputed) return false;
+    if (!serves_as_corner(image.state[c])) return false;
     ++computed;
     lo = std::fmin(lo, image.value[c]);
     hi = std::fmax(hi, image.value[c]);
@@ -300,7 +300,7 @@ float blend_corners(const TexelImage& image, const size_t corner[4], float fx, f
   const float w[4] = {(1 - fx) * (1 - fy), fx * (1 - fy), (1 - fx) * fy, fx * fy};
   float sum = 0, total = 0;
   for (int k = 0; k < 4; ++k) {
-    if (image.state[corner[k]] != kComputed) continue;
+    if (!serves_as_corner(image.state[corner[k]])) continue;
     sum += w[k] * image.value[corner[k]];
     total += w[k];
   }
@@ -336,7 +336,7 @@ bool interpolate_cell(const SamplePoints& points, const TexelGatherOptions& opti
       float fx = xs[1] > xs[0] ? float(x - xs[0]) / float(xs[1] - xs[0]) : 0.0f;
       float fy = ys[1] > ys[0] ? float(y - ys[0]) / float(ys[1] - ys[0]) : 0.0f;
       for (int k = 0; k < 4; ++k) {
-        if (image.state[corner[k]] != kComputed) continue;
+        if (!serves_as_corner(image.state[corner[k]])) continue;
         float dx = float(x - xs[k & 1]), dy = float(y - ys[k >> 1]);
         if (!corner_serves(points, image, corner[k], t, std::sqrt(dx * dx + dy * dy), cos_normal, options.reach))
           return false;
@@ -436,26 +436,32 @@ std::vector<std::pair<int, int>> child_cells(const std::vector<std::pair<int, in
   return children;
 }
 
-// The texels of the split cells of 2, their edges' middles and their
-// centres, read along lines where they can be (texel_lines.h): first any of
-// them between two known texels; then the edge texels left are computed;
-// then the centres again, now also between two edge texels just computed
-// (across a contact line the edges are computed, and the centre is read
-// along it); the centres left are computed. Returns the texels computed.
-// On the FZK house (2048^2, D = 10%) the texels computed fell from 343 k
-// to 260 k at the same RMSE (docs/lightmaps.md).
-size_t compute_last_level(const TracedScene& scene, const SamplePoints& points, const TexelGrid& grid,
-                          const TexelGatherOptions& options, const std::vector<std::pair<int, int>>& split,
-                          TexelImage& image, std::vector<float>& sample_values, TexelGatherStats& stats) {
-  stats.texels_on_lines += fill_along_lines(scene, points, grid, options, image, stats);
-  // The cells of 2 start at even columns and rows: their centres are odd in both.
+// The new lattice texels of the split cells of spacing 2 h, their edges'
+// middles and their centres, read along lines where they can be
+// (texel_lines.h), then computed: first any of them between two known
+// texels h away; then the edge texels left are computed; then the centres
+// again, now also between two edge texels just computed (across a contact
+// line the edges are computed, and the centre is read along it); the
+// centres left are computed. The last level (h = 1) also reads every other
+// unknown texel in its first round, as interpolated; a coarser level's
+// texels read so serve as corners below. Returns the texels computed.
+size_t compute_level_along_lines(const TracedScene& scene, const SamplePoints& points, const TexelGrid& grid,
+                                 const TexelGatherOptions& options, const std::vector<std::pair<int, int>>& split,
+                                 int h, TexelImage& image, std::vector<float>& sample_values,
+                                 TexelGatherStats& stats) {
+  const TexelState read = h == 1 ? kInterpolated : kReadAlongLine;
+  const std::vector<uint32_t> level = lattice_texels(image, split, h);
+  const std::vector<uint32_t> first = h == 1 ? unknown_texels(image) : level;
+  stats.texels_on_lines += fill_along_lines(scene, points, grid, options, first, h, read, image, stats);
+  // The cells start at multiples of 2 h: their centres are h past one in both axes.
   std::vector<uint32_t> edges, centres;
-  for (uint32_t t : lattice_texels(image, split, 1)) {
+  for (uint32_t t : level) {
+    if (image.state[t] != kUnknown) continue;
     const uint32_t x = t % uint32_t(image.width), y = t / uint32_t(image.width);
-    (x % 2 == 1 && y % 2 == 1 ? centres : edges).push_back(t);
+    (x % uint32_t(2 * h) == uint32_t(h) && y % uint32_t(2 * h) == uint32_t(h) ? centres : edges).push_back(t);
   }
   compute_texels(scene, points, grid, options, edges, InsideTests::near_found_inside, image, sample_values, stats);
-  stats.texels_on_lines += fill_along_lines(scene, points, grid, options, image, stats);
+  stats.texels_on_lines += fill_along_lines(scene, points, grid, options, centres, h, read, image, stats);
   std::vector<uint32_t> left;
   for (uint32_t t : centres)
     if (image.state[t] == kUnknown) left.push_back(t);
@@ -497,17 +503,11 @@ std::vector<float> bake_texels_adaptively(const TracedScene& scene, const TexelG
     std::vector<uint32_t> centres = centres_to_check(options, cells, s, image);
     compute_texels(scene, points, grid, options, centres, InsideTests::near_found_inside, image, sample_values, stats);
     std::vector<std::pair<int, int>> split = interpolate_cells(points, options, cells, s, image);
-    size_t computed = centres.size();
-    if (s == 2) {
-      // Before the last level computes its texels, the chart borders try their mesh neighbours.
-      fill_border_texels(scene, points, grid, options, image, stats);
-      computed += compute_last_level(scene, points, grid, options, split, image, sample_values, stats);
-    } else {
-      const std::vector<uint32_t> next = lattice_texels(image, split, s / 2);
-      compute_texels(scene, points, grid, options, next, InsideTests::near_found_inside, image, sample_values, stats);
-      computed += next.size();
-    }
-    stats.computed_per_step.push_back(computed);
+    // Before the last level computes its texels, the chart borders try their mesh neighbours.
+    if (s == 2) fill_border_texels(scene, points, grid, options, image, stats);
+    const size_t computed =
+        compute_level_along_lines(scene, points, grid, options, split, s / 2, image, sample_values, stats);
+    stats.computed_per_step.push_back(centres.size() + computed);
     cells = child_cells(split, s / 2, image);
     counter.add(1);
   }
@@ -518,7 +518,7 @@ std::vector<float> bake_texels_adaptively(const TracedScene& scene, const TexelG
   stats.computed_per_step.back() += rest.size();
   counter.add(1);
   for (size_t t = 0; t < image.state.size(); ++t) {
-    if (image.state[t] == kInterpolated) {
+    if (image.state[t] == kInterpolated || image.state[t] == kReadAlongLine) {
       for (size_t k = 0; k < grid.samples_per_texel; ++k) sample_values[image.first_sample[t] + k] = image.value[t];
       ++stats.texels_interpolated;
     }

@@ -13,9 +13,21 @@ namespace aobox {
 // kNotBaked: outside every chart; kFoundInside: inside geometry (no cell
 // reads it; filled by the lightmap from its neighbours, whether or not its
 // rays were traced before it was found so).
-enum TexelState : uint8_t { kNotBaked = 0, kUnknown = 1, kComputed = 2, kInterpolated = 3, kFoundInside = 4 };
+// kReadAlongLine: a lattice texel of a coarser level read along a line
+// (texel_lines.h), which serves as a corner of the cells below as a
+// computed one does.
+enum TexelState : uint8_t {
+  kNotBaked = 0,
+  kUnknown = 1,
+  kComputed = 2,
+  kInterpolated = 3,
+  kFoundInside = 4,
+  kReadAlongLine = 5
+};
 
 inline bool not_baked(uint8_t state) { return state == kNotBaked || state == kFoundInside; }
+inline bool serves_as_corner(uint8_t state) { return state == kComputed || state == kReadAlongLine; }
+inline bool known(uint8_t state) { return state == kComputed || state == kInterpolated || state == kReadAlongLine; }
 
 // Per image texel: its state, value, first sample, position and normal.
 struct TexelImage {

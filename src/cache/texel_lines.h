@@ -11,22 +11,36 @@
 
 namespace aobox {
 
-// An unknown texel midway between two known (computed or interpolated)
-// texels on a line through it, a row, a column or a diagonal of the image,
-// agreeing within kLineSpreadShare of the spread, facing its way and close
-// to it in 3D (corner_serves), is estimated as their mean; of several such
-// pairs, the closest agreeing. Half the spread: the FZK house lightmap
-// (2048^2, D = 10%) kept its RMSE over every texel against 512 rays (0.00966
-// -> 0.00960) while its computed texels fell by a quarter (343 k -> 260 k);
-// the whole spread gave 0.00968, 1.5 times it 0.00986 (docs/lightmaps.md).
+// A texel midway between two known texels h texels away on a line through
+// it (a row, a column or a diagonal of the image), facing its way and close
+// to it in 3D (corner_serves), is estimated as their mean when they agree
+// within a share of the spread; of several such pairs, the closest
+// agreeing.
+//
+// The last level (h = 1) reads its texels as interpolated ones, within half
+// the spread. On the FZK house lightmap (2048^2, D = 10%) the computed
+// texels fell by a quarter (343 k -> 260 k) and the RMSE over every texel
+// against 512 rays went from 0.00966 to 0.00960; the whole spread gave
+// 0.00968 at 2% fewer rays, 1.5 times it 0.00986 (docs/lightmaps.md).
 constexpr float kLineSpreadShare = 0.5f;
+// A coarser level (h = s / 2) reads its new lattice texels between the
+// corners of their split cell, within a quarter of the spread, and they
+// serve as corners of the cells below (kReadAlongLine). Cellar 1024^2:
+// rays per sample 28.9 -> 26.0, RMSE against 1024 rays 0.00777 -> 0.00790;
+// house 25.1 -> 23.8, 0.00960 -> 0.00968; a tenth of the spread saved half
+// as many rays, half of it cost 2.7% more error on the cellar.
+constexpr float kLatticeLineSpreadShare = 0.25f;
 
-// The estimate of texel t, or < 0 when no pair of texels on a line agrees.
-float line_estimate(const SamplePoints& points, const TexelGatherOptions& options, const TexelImage& image, size_t t);
+// The estimate of texel t from the texels h away, or < 0 when no pair on a
+// line agrees.
+float line_estimate(const SamplePoints& points, const TexelGatherOptions& options, const TexelImage& image, size_t t,
+                    int h);
 
-// Estimates every unknown texel it can along a line and keeps those its
-// probe confirms. Returns the texels probed.
+// Estimates each unknown texel of `texels` it can along a line (h texels
+// either side) and gives those its probe confirms their estimate and the
+// state `confirmed`. Returns the texels probed.
 size_t fill_along_lines(const TracedScene& scene, const SamplePoints& points, const TexelGrid& grid,
-                        const TexelGatherOptions& options, TexelImage& image, TexelGatherStats& stats);
+                        const TexelGatherOptions& options, const std::vector<uint32_t>& texels, int h,
+                        TexelState confirmed, TexelImage& image, TexelGatherStats& stats);
 
 }  // namespace aobox
