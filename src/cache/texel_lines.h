@@ -26,9 +26,10 @@ constexpr float kLineSpreadShare = 0.5f;
 // A coarser level (h = s / 2) reads its new lattice texels between the
 // corners of their split cell, within a quarter of the spread, and they
 // serve as corners of the cells below (kReadAlongLine). Cellar 1024^2:
-// rays per sample 28.9 -> 26.0, RMSE against 1024 rays 0.00777 -> 0.00790;
-// house 25.1 -> 23.8, 0.00960 -> 0.00968; a tenth of the spread saved half
-// as many rays, half of it cost 2.7% more error on the cellar.
+// rays per sample 28.9 -> 23.7, RMSE against 1024 rays 0.00777 -> 0.00790;
+// house 25.1 -> 22.4, 0.00960 -> 0.00969. In one round (no second round
+// for the centres), a tenth of the spread saved half as many rays as a
+// quarter, and half of the spread cost 2.7% more error on the cellar.
 constexpr float kLatticeLineSpreadShare = 0.25f;
 
 // The estimate of texel t from the texels h away, or < 0 when no pair on a
