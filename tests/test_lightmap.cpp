@@ -264,6 +264,38 @@ BakeSummary bake_cache_and_monte_carlo(BakeJob job, const std::string& dir, uint
   return cache;
 }
 
+// A floor with its own chart and a box of [lo, hi] over it (D = 0.5), baked
+// at texels^2.
+BakeJob floor_with_box_job(const std::string& dir, const Vec3d& lo, const Vec3d& hi, int texels) {
+  BakeJob job;
+  job.input = write_uv_mesh(dir, "mesh.obj", test::uv_floor_with_box(lo, hi));
+  job.distance.value = 0.5;
+  job.lightmap.texels = texels;
+  return job;
+}
+
+// The error of the cache's lightmap against Monte Carlo's (dir/cache.exr and
+// dir/mc.exr) over the texels both baked.
+struct BakedError {
+  double rmse = 0, texels = 0;
+  float worst = 0;
+};
+BakedError baked_error(const std::string& dir) {
+  Lightmap a = read_lightmap_exr(dir + "/cache.exr").map, b = read_lightmap_exr(dir + "/mc.exr").map;
+  BakedError out;
+  if (a.value.size() != b.value.size()) return out;
+  double sum = 0;
+  for (size_t i = 0; i < a.value.size(); ++i) {
+    if (a.state[i] != TexelState::baked || b.state[i] != TexelState::baked) continue;
+    const float e = std::fabs(a.value[i] - b.value[i]);
+    out.worst = std::max(out.worst, e);
+    sum += double(e) * e;
+    ++out.texels;
+  }
+  out.rmse = out.texels > 0 ? std::sqrt(sum / out.texels) : 0.0;
+  return out;
+}
+
 }  // namespace
 
 // The cache's texel gather (cache/texel_gather.h): a large flat chart with a
@@ -271,13 +303,10 @@ BakeSummary bake_cache_and_monte_carlo(BakeJob job, const std::string& dir, uint
 // interpolated, and within 0.02 RMSE of a 1024-ray Monte Carlo bake.
 TEST(Lightmap, CacheInterpolatesMostOfALargeFlatChart) {
   const int R = 128;
-  Mesh m = test::uv_floor_with_box({0.8, 0.8, 0.05}, {1.2, 1.2, 0.45});  // floating: a shadow without a contact
   std::string dir = test::temp_dir("lm-gather");
-  BakeJob job;
-  job.input = write_uv_mesh(dir, "mesh.obj", m);
-  job.distance.value = 0.5;
-  job.lightmap.texels = R;
-  BakeSummary cache = bake_cache_and_monte_carlo(job, dir, 1024);
+  // Floating: a shadow without a contact.
+  BakeSummary cache =
+      bake_cache_and_monte_carlo(floor_with_box_job(dir, {0.8, 0.8, 0.05}, {1.2, 1.2, 0.45}, R), dir, 1024);
   const CacheStats& s = cache.cache_stats;
   const double texels = double(s.texels_computed + s.texels_interpolated);
   ASSERT_GT(texels, 0.9 * R * R);
@@ -300,29 +329,15 @@ TEST(Lightmap, CacheInterpolatesMostOfALargeFlatChart) {
 // the lightmap stays within the accuracy of one read texel by texel.
 TEST(Lightmap, ContactShadowsAreReadAlongTheirLines) {
   const int R = 128;
-  Mesh m = test::uv_floor_with_box({0.7, 0.7, 0.0}, {1.3, 1.3, 0.4});  // standing: four contact lines
   std::string dir = test::temp_dir("lm-lines");
-  BakeJob job;
-  job.input = write_uv_mesh(dir, "mesh.obj", m);
-  job.distance.value = 0.5;
-  job.lightmap.texels = R;
-  BakeSummary cache = bake_cache_and_monte_carlo(job, dir, 1024);
-  const CacheStats& s = cache.cache_stats;
-  EXPECT_GT(s.texels_on_lines, 60u);  // 153 measured; 0 without the stage
-  Lightmap a = read_lightmap_exr(dir + "/cache.exr").map, b = read_lightmap_exr(dir + "/mc.exr").map;
-  ASSERT_EQ(a.value.size(), b.value.size());
-  double sum = 0, baked = 0;
-  float worst = 0;
-  for (size_t i = 0; i < a.value.size(); ++i) {
-    if (a.state[i] != TexelState::baked || b.state[i] != TexelState::baked) continue;
-    const float e = std::fabs(a.value[i] - b.value[i]);
-    worst = std::max(worst, e);
-    sum += double(e) * e;
-    ++baked;
-  }
-  ASSERT_GT(baked, 0.5 * R * R);
-  EXPECT_LT(std::sqrt(sum / baked), 0.02);  // 0.0062 measured
-  EXPECT_LT(worst, 0.2f);                   // 0.074 measured
+  // Standing: four contact lines.
+  BakeSummary cache =
+      bake_cache_and_monte_carlo(floor_with_box_job(dir, {0.7, 0.7, 0.0}, {1.3, 1.3, 0.4}, R), dir, 1024);
+  EXPECT_GT(cache.cache_stats.texels_on_lines, 60u);  // 153 measured; 0 without the stage
+  const BakedError e = baked_error(dir);
+  ASSERT_GT(e.texels, 0.5 * R * R);
+  EXPECT_LT(e.rmse, 0.02);   // 0.0062 measured
+  EXPECT_LT(e.worst, 0.2f);  // 0.074 measured
 }
 
 // The texel gather's cell limit per chart (texel_gather.cpp,
@@ -367,20 +382,10 @@ TEST(Lightmap, ProbedBorderTexelsStayWithinTheirProbe) {
   BakeSummary cache = bake_cache_and_monte_carlo(job, dir, 256);
   const CacheStats& s = cache.cache_stats;
   EXPECT_GT(s.texels_probed, 1000u);
-  Lightmap a = read_lightmap_exr(dir + "/cache.exr").map, b = read_lightmap_exr(dir + "/mc.exr").map;
-  ASSERT_EQ(a.value.size(), b.value.size());
-  float worst = 0;
-  double sum = 0, baked = 0;
-  for (size_t i = 0; i < a.value.size(); ++i) {
-    if (a.state[i] != TexelState::baked || b.state[i] != TexelState::baked) continue;
-    const float e = std::fabs(a.value[i] - b.value[i]);
-    worst = std::max(worst, e);
-    sum += double(e) * e;
-    ++baked;
-  }
-  ASSERT_GT(baked, 20000);
-  EXPECT_LT(worst, 0.5f);
-  EXPECT_LT(std::sqrt(sum / baked), 0.025);
+  const BakedError e = baked_error(dir);
+  ASSERT_GT(e.texels, 20000);
+  EXPECT_LT(e.worst, 0.5f);
+  EXPECT_LT(e.rmse, 0.025);
 }
 
 TEST(Lightmap, InsideGeometryTexelsAreMarkedAndFilled) {
@@ -481,9 +486,10 @@ TEST(Lightmap, CacheFindsTexelsUnderThinGeometryInside) {
       }
       EXPECT_GT(cache_map.map.value[t], 0.1f) << x << "," << y << ": baked from inside the strip";
     }
-  std::printf("[lightmap] under the strip: %zu texels, %zu found inside by the cache; inside in all: cache %zu, "
-              "Monte Carlo %zu\n",
-              under, found, cache.lightmap.texels.inside_texels, mc.lightmap.texels.inside_texels);
+  std::printf(
+      "[lightmap] under the strip: %zu texels, %zu found inside by the cache; inside in all: cache %zu, "
+      "Monte Carlo %zu\n",
+      under, found, cache.lightmap.texels.inside_texels, mc.lightmap.texels.inside_texels);
   EXPECT_GT(under, 150u);
   EXPECT_GT(found, 0u);
 }

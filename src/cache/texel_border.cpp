@@ -32,8 +32,7 @@ float neighbour_mean(const SamplePoints& points, const TexelGatherOptions& optio
   int count = 0;
   for (uint32_t i = points.neighbor_offsets[p]; i < points.neighbor_offsets[p + 1]; ++i) {
     const uint32_t q = points.neighbors[i], u = image.texel_of_sample[q];
-    const bool usable =
-        image.state[u] == kComputed || (sources == NeighbourSources::known && known(image.state[u]));
+    const bool usable = image.state[u] == kComputed || (sources == NeighbourSources::known && known(image.state[u]));
     if (u == t || !usable) continue;
     if (dot(points.normal[q], points.normal[p]) < cos_normal ||
         length(points.position[q] - points.position[p]) > options.reach * 1.5f * points.spacing[p])
@@ -83,7 +82,8 @@ void fill_with_probes(const TracedScene& scene, const SamplePoints& points, cons
                       const TexelGatherOptions& options, const std::vector<uint32_t>& unknown, TexelImage& image,
                       TexelGatherStats& stats) {
   const std::vector<float> estimate = neighbour_means(points, options, image, unknown, NeighbourSources::known);
-  stats.texels_probed += keep_probed_estimates(scene, points, grid, options, unknown, estimate, kInterpolated, image, stats);
+  stats.texels_probed +=
+      keep_probed_estimates(scene, points, grid, options, unknown, estimate, kInterpolated, image, stats);
 }
 
 }  // namespace

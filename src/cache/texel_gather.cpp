@@ -94,8 +94,8 @@ bool near_found_inside(const TexelImage& image, uint32_t t, int reach) {
 // marks those inside kFoundInside and adds the rays to test_rays[i].
 // Returns per texel whether it was found inside.
 std::vector<uint8_t> test_inside(const TexelGrid& grid, const std::vector<uint32_t>& texels,
-                                 const std::vector<size_t>& tested, TexelImage& image,
-                                 std::vector<uint16_t>& test_rays, TexelGatherStats& stats) {
+                                 const std::vector<size_t>& tested, TexelImage& image, std::vector<uint16_t>& test_rays,
+                                 TexelGatherStats& stats) {
   std::vector<uint8_t> inside(texels.size(), 0);
   if (tested.empty()) return inside;
   std::vector<uint32_t> covered(tested.size());
@@ -447,8 +447,7 @@ std::vector<std::pair<int, int>> child_cells(const std::vector<std::pair<int, in
 // texels read so serve as corners below. Returns the texels computed.
 size_t compute_level_along_lines(const TracedScene& scene, const SamplePoints& points, const TexelGrid& grid,
                                  const TexelGatherOptions& options, const std::vector<std::pair<int, int>>& split,
-                                 int h, TexelImage& image, std::vector<float>& sample_values,
-                                 TexelGatherStats& stats) {
+                                 int h, TexelImage& image, std::vector<float>& sample_values, TexelGatherStats& stats) {
   const TexelState read = h == 1 ? kInterpolated : kReadAlongLine;
   const std::vector<uint32_t> level = lattice_texels(image, split, h);
   const std::vector<uint32_t> first = h == 1 ? unknown_texels(image) : level;

@@ -46,7 +46,7 @@ struct TexelGatherStats {
   uint64_t texels = 0;  // texels baked (covered, not inside geometry)
   uint64_t texels_computed = 0;
   uint64_t texels_interpolated = 0;
-  uint64_t texels_probed = 0;  // border texels estimated from their neighbours and probed (either outcome)
+  uint64_t texels_probed = 0;    // border texels estimated from their neighbours and probed (either outcome)
   uint64_t texels_on_lines = 0;  // texels estimated along a line (texel_lines.h) and probed (either outcome)
   uint64_t rays = 0;
   std::vector<uint64_t> computed_per_step;  // texels computed at step, step/2, ..., 1
