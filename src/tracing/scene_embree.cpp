@@ -172,6 +172,11 @@ bool contact_callback(RTCPointQueryFunctionArguments* args) {
   Vec3d n = cross(b - a, c - a);
   double len = length(n);
   if (!(len > 0) || !std::isfinite(len)) return false;  // degenerate: no side
+  // The distance to the plane bounds the distance to the triangle from
+  // below: most candidates (triangles whose bounds hold the origin, such as
+  // a wall's over a floor) end here, before the exact test. The margin
+  // keeps the exact test for every triangle it could accept.
+  if (std::fabs(dot(s->origin - a, n)) > s->tolerance * (1.0 + 1e-9) * len) return false;
   if (distance_to_triangle(s->origin, a, b, c) > s->tolerance) return false;
   n = n * (1.0 / len);
   for (size_t i = 0; i < s->count; ++i)
