@@ -274,7 +274,8 @@ std::vector<uint32_t> texels_of_shard(const TexelGrid& grid, const TexelGatherOp
 }
 
 // Whether the four corners of the cell [x0, x0 + s] x [y0, y0 + s] (clamped
-// to the image) are computed and agree within the spread.
+// to the image) are computed (or read along a line at a coarser level:
+// serves_as_corner) and agree within the spread.
 // A corner outside every chart (an empty texel) is left out: at a chart's
 // border the cells that straddle it are read from the three corners inside
 // (MinCorners), and the border texels need not all be computed.
@@ -317,7 +318,7 @@ bool cell_centre(int x0, int y0, int s, const TexelImage& image, size_t& centre)
 }
 
 // The cell [x0, x0 + s] x [y0, y0 + s]: interpolates its unknown texels and
-// returns true when its corners allow it (all four computed, agreeing, on one
+// returns true when its corners allow it (all four serving, agreeing, on one
 // smooth patch with every texel to fill, and a computed centre texel close
 // to what they predict there); else leaves it unchanged.
 bool interpolate_cell(const SamplePoints& points, const TexelGatherOptions& options, int x0, int y0, int s,
