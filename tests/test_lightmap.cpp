@@ -366,12 +366,15 @@ TEST(Lightmap, SmallChartsInterpolateOnlySmallCells) {
   EXPECT_LT(large, 0.15);  // the 4-lattice: 17^2 of 64^2, and the centres checked
 }
 
-// The texel gather's probed border fill (cache/texel_gather.cpp,
+// The texel gather's probed border fill (cache/texel_border.h,
 // kProbeRays, kProbeTolerance): the cellar's charts are its triangles, so a
 // third of its texels lie on chart borders, some of them at contacts where
 // a texel reads far darker than every neighbour. Those must be caught by
 // their probe and computed: without the probe check the worst texel at
-// 512^2 is 0.99 off a Monte Carlo bake, with it 0.30.
+// 512^2 is 0.99 off a Monte Carlo bake, with it 0.30. Since a cell or a
+// border texel beside a texel found inside geometry is no longer read from
+// the others (corners_agree, neighbour_mean), 0.090: the contact shadows at
+// the foot of the geometry standing on the floor are computed.
 TEST(Lightmap, ProbedBorderTexelsStayWithinTheirProbe) {
   std::string dir = test::temp_dir("lm-probe");
   BakeJob job;
@@ -384,7 +387,7 @@ TEST(Lightmap, ProbedBorderTexelsStayWithinTheirProbe) {
   EXPECT_GT(s.texels_probed, 1000u);
   const BakedError e = baked_error(dir);
   ASSERT_GT(e.texels, 20000);
-  EXPECT_LT(e.worst, 0.5f);
+  EXPECT_LT(e.worst, 0.2f);  // 0.090 measured; 0.49 with texels found inside left out
   EXPECT_LT(e.rmse, 0.025);
 }
 

@@ -23,7 +23,10 @@ enum class NeighbourSources { computed, known };
 
 // The mean of t's computed (or, with `known`, computed and interpolated) mesh
 // neighbours when at least kMinNeighbours of them face its way, lie within
-// reach and agree within the spread, else < 0.
+// reach and agree within the spread, else < 0. A neighbour found inside
+// geometry means a contact shadow beside it, as for a cell's corner
+// (texel_gather.cpp, corners_agree): no estimate then (cellar RMSE 0.00737
+// -> 0.00727, house 0.00959 -> 0.00948, at the same rays).
 float neighbour_mean(const SamplePoints& points, const TexelGatherOptions& options, const TexelImage& image, size_t t,
                      float cos_normal, NeighbourSources sources) {
   const uint32_t p = image.first_sample[t];
@@ -32,6 +35,7 @@ float neighbour_mean(const SamplePoints& points, const TexelGatherOptions& optio
   int count = 0;
   for (uint32_t i = points.neighbor_offsets[p]; i < points.neighbor_offsets[p + 1]; ++i) {
     const uint32_t q = points.neighbors[i], u = image.texel_of_sample[q];
+    if (image.state[u] == kFoundInside) return -1.0f;
     const bool usable = image.state[u] == kComputed || (sources == NeighbourSources::known && known(image.state[u]));
     if (u == t || !usable) continue;
     if (dot(points.normal[q], points.normal[p]) < cos_normal ||

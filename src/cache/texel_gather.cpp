@@ -278,7 +278,14 @@ std::vector<uint32_t> texels_of_shard(const TexelGrid& grid, const TexelGatherOp
 // serves_as_corner) and agree within the spread.
 // A corner outside every chart (an empty texel) is left out: at a chart's
 // border the cells that straddle it are read from the three corners inside
-// (MinCorners), and the border texels need not all be computed.
+// (MinCorners), and the border texels need not all be computed. A corner
+// found inside geometry fails the cell instead: the geometry standing there
+// casts a contact shadow along its foot, which the other three corners do
+// not see. Until 2026-12-18 it was left out as an empty one. Against Monte
+// Carlo over every texel, the cellar 1024^2 (1024 rays) then went from max
+// error 0.254 to 0.114 and RMSE 0.00790 to 0.00737, and the FZK house
+// 2048^2 (512 rays) from 0.586 to 0.352 and 0.00969 to 0.00959, at 1% more
+// rays (docs/lightmaps.md).
 constexpr int kMinCorners = 3;
 
 bool corners_agree(const TexelGatherOptions& options, int x0, int y0, int s, const TexelImage& image) {
@@ -287,6 +294,7 @@ bool corners_agree(const TexelGatherOptions& options, int x0, int y0, int s, con
   int computed = 0;
   for (int k = 0; k < 4; ++k) {
     size_t c = image.index(xs[k & 1], ys[k >> 1]);
+    if (image.state[c] == kFoundInside) return false;
     if (not_baked(image.state[c])) continue;
     if (!serves_as_corner(image.state[c])) return false;
     ++computed;
