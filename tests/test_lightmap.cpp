@@ -391,6 +391,27 @@ TEST(Lightmap, ProbedBorderTexelsStayWithinTheirProbe) {
   EXPECT_LT(e.rmse, 0.025);
 }
 
+// With supersampling a texel at the edge of geometry can read 1.0 at one
+// sample and 0 at another, so a probe spreads its rays over the texel's
+// samples (cache/texel_border.h). Probed at its middle sample alone, a
+// cellar texel at 512^2 with 2 x 2 samples read 1.0 where Monte Carlo reads
+// 0.45.
+TEST(Lightmap, SupersampledProbesCoverEverySample) {
+  std::string dir = test::temp_dir("lm-probe-ss");
+  BakeJob job;
+  job.input = std::string(AOBOX_MESHES) + "/cellar.obj";
+  job.distance.fraction_of_diagonal = true;
+  job.distance.value = 0.1;
+  job.lightmap.texels = 512;
+  job.lightmap.supersample = 2;
+  job.lightmap.coverage = true;  // the inside channel: texels either bake fills are left out
+  bake_cache_and_monte_carlo(job, dir, 256);
+  const BakedError e = baked_error(dir);
+  ASSERT_GT(e.texels, 20000);
+  EXPECT_LT(e.worst, 0.3f);  // 0.142 measured; 0.552 with the middle sample alone
+  EXPECT_LT(e.rmse, 0.02);   // 0.0089 measured
+}
+
 TEST(Lightmap, InsideGeometryTexelsAreMarkedAndFilled) {
   // A floor 2 x 2 with its own UV chart, and a closed box standing on it that
   // covers the floor's middle: floor texels under the box see its inside.

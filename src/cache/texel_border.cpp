@@ -1,5 +1,6 @@
 #include "cache/texel_border.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/parallel.h"
@@ -96,17 +97,24 @@ size_t keep_probed_estimates(const TracedScene& scene, const SamplePoints& point
                              const TexelGatherOptions& options, const std::vector<uint32_t>& texels,
                              const std::vector<float>& estimate, TexelState confirmed, TexelImage& image,
                              TexelGatherStats& stats) {
+  // The probe's rays are spread over the texel's samples: with
+  // supersampling a texel at the edge of geometry can read 1.0 at one sample
+  // and 0 at the others. The cellar at 512^2 with --supersample 2 had a
+  // texel probed at its middle sample alone read 1.0 where Monte Carlo reads
+  // 0.45 (docs/lightmaps.md).
+  const size_t K = grid.samples_per_texel;
+  const uint32_t rays_per_sample = std::max<uint32_t>(1, kProbeRays / uint32_t(K));
   std::vector<uint32_t> candidates, probe_samples;
   std::vector<float> candidate_estimate;
   for (size_t i = 0; i < texels.size(); ++i)
     if (estimate[i] >= 0) {
       candidates.push_back(texels[i]);
       candidate_estimate.push_back(estimate[i]);
-      probe_samples.push_back(image.first_sample[texels[i]] + uint32_t(grid.samples_per_texel / 2));
+      for (size_t k = 0; k < K; ++k) probe_samples.push_back(image.first_sample[texels[i]] + uint32_t(k));
     }
   if (candidates.empty()) return 0;
   MonteCarloOptions mc;
-  mc.rays = kProbeRays;
+  mc.rays = rays_per_sample;
   mc.seed = options.seed ^ 0x9e3779b97f4a7c15ull;  // directions apart from the texel's own computation
   mc.max_distance = options.max_distance;
   // MPI ranks split the probes (a probe's value depends only on its
@@ -115,9 +123,11 @@ size_t keep_probed_estimates(const TracedScene& scene, const SamplePoints& point
   const WorkShare& share = options.share && options.share->exchanges() ? *options.share : whole_work();
   const std::vector<float> probe =
       bake_monte_carlo_subset_share(scene, scene.frame(), points, mc, probe_samples, share);
-  stats.rays += uint64_t(probe_samples.size()) * kProbeRays;
+  stats.rays += uint64_t(probe_samples.size()) * rays_per_sample;
   for (size_t i = 0; i < candidates.size(); ++i) {
-    if (std::fabs(probe[i] - candidate_estimate[i]) > kProbeTolerance) continue;
+    double mean = 0;
+    for (size_t k = 0; k < K; ++k) mean += probe[i * K + k];
+    if (std::fabs(float(mean / double(K)) - candidate_estimate[i]) > kProbeTolerance) continue;
     image.value[candidates[i]] = candidate_estimate[i];
     image.state[candidates[i]] = confirmed;
   }

@@ -17,8 +17,8 @@ void fill_border_texels(const TracedScene& scene, const SamplePoints& points, co
                         const TexelGatherOptions& options, TexelImage& image, TexelGatherStats& stats);
 
 // A texel estimated from its neighbours is checked with a probe: kProbeRays
-// Monte Carlo rays of its own, an eighth of a computed texel's at the
-// default preset. The estimate stands when the probe is within
+// Monte Carlo rays of its own (spread over its samples when supersampled),
+// an eighth of a computed sample's at the default preset. The estimate stands when the probe is within
 // kProbeTolerance of it; otherwise the texel stays unknown and is computed
 // in full. The probe catches what the neighbours cannot see: a texel at a
 // contact or in a crevice one texel wide reads 0.5 below all of its
