@@ -274,6 +274,16 @@ BakeJob floor_with_box_job(const std::string& dir, const Vec3d& lo, const Vec3d&
   return job;
 }
 
+// The cellar's own UVs at texels^2, D = 10% of the diagonal.
+BakeJob cellar_job(int texels) {
+  BakeJob job;
+  job.input = std::string(AOBOX_MESHES) + "/cellar.obj";
+  job.distance.fraction_of_diagonal = true;
+  job.distance.value = 0.1;
+  job.lightmap.texels = texels;
+  return job;
+}
+
 // The error of the cache's lightmap against Monte Carlo's (dir/cache.exr and
 // dir/mc.exr) over the texels both baked.
 struct BakedError {
@@ -377,12 +387,7 @@ TEST(Lightmap, SmallChartsInterpolateOnlySmallCells) {
 // the foot of the geometry standing on the floor are computed.
 TEST(Lightmap, ProbedBorderTexelsStayWithinTheirProbe) {
   std::string dir = test::temp_dir("lm-probe");
-  BakeJob job;
-  job.input = std::string(AOBOX_MESHES) + "/cellar.obj";
-  job.distance.fraction_of_diagonal = true;
-  job.distance.value = 0.1;
-  job.lightmap.texels = 512;
-  BakeSummary cache = bake_cache_and_monte_carlo(job, dir, 256);
+  BakeSummary cache = bake_cache_and_monte_carlo(cellar_job(512), dir, 256);
   const CacheStats& s = cache.cache_stats;
   EXPECT_GT(s.texels_probed, 1000u);
   const BakedError e = baked_error(dir);
@@ -398,11 +403,7 @@ TEST(Lightmap, ProbedBorderTexelsStayWithinTheirProbe) {
 // 0.45.
 TEST(Lightmap, SupersampledProbesCoverEverySample) {
   std::string dir = test::temp_dir("lm-probe-ss");
-  BakeJob job;
-  job.input = std::string(AOBOX_MESHES) + "/cellar.obj";
-  job.distance.fraction_of_diagonal = true;
-  job.distance.value = 0.1;
-  job.lightmap.texels = 512;
+  BakeJob job = cellar_job(512);
   job.lightmap.supersample = 2;
   job.lightmap.coverage = true;  // the inside channel: texels either bake fills are left out
   bake_cache_and_monte_carlo(job, dir, 256);
