@@ -1,5 +1,5 @@
 // The texel gather's working image (texel_gather.cpp and its stages in
-// texel_border.cpp): per image texel a state, a value and a first sample,
+// texel_border.cpp and texel_lines.cpp): per image texel a state, a value and a first sample,
 // and the tests every stage shares. Internal to the gather.
 #pragma once
 

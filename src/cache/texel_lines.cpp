@@ -15,9 +15,8 @@ constexpr float kDiagonal = 1.41421356f;  // texel distance to a diagonal neighb
 }  // namespace
 
 float line_estimate(const SamplePoints& points, const TexelGatherOptions& options, const TexelImage& image, size_t t,
-                    int h) {
+                    int h, float cos_normal) {
   const int x = int(t % size_t(image.width)), y = int(t / size_t(image.width));
-  const float cos_normal = std::cos(options.normal_degrees * kPi / 180.0f);
   const float agree = (h == 1 ? kLineSpreadShare : kLatticeLineSpreadShare) * options.spread;
   // Half the directions: each line holds the texel's two sides.
   const int lines[4][2] = {{1, 0}, {0, 1}, {1, 1}, {1, -1}};
@@ -48,9 +47,10 @@ size_t fill_along_lines(const TracedScene& scene, const SamplePoints& points, co
   if (unknown.empty()) return 0;
   // Every estimate reads known texels only, and all are made before any is
   // kept: the result does not depend on the threads.
+  const float cos_normal = std::cos(options.normal_degrees * kPi / 180.0f);
   std::vector<float> estimate(unknown.size(), -1.0f);
   parallel_for(unknown.size(), 1024, [&](size_t b, size_t e) {
-    for (size_t i = b; i < e; ++i) estimate[i] = line_estimate(points, options, image, unknown[i], h);
+    for (size_t i = b; i < e; ++i) estimate[i] = line_estimate(points, options, image, unknown[i], h, cos_normal);
   });
   return keep_probed_estimates(scene, points, grid, options, unknown, estimate, confirmed, image, stats);
 }

@@ -33,9 +33,9 @@ constexpr float kLineSpreadShare = 0.5f;
 constexpr float kLatticeLineSpreadShare = 0.25f;
 
 // The estimate of texel t from the texels h away, or < 0 when no pair on a
-// line agrees.
+// line agrees; cos_normal = cos(options.normal_degrees).
 float line_estimate(const SamplePoints& points, const TexelGatherOptions& options, const TexelImage& image, size_t t,
-                    int h);
+                    int h, float cos_normal);
 
 // Estimates each unknown texel of `texels` it can along a line (h texels
 // either side) and gives those its probe confirms their estimate and the
