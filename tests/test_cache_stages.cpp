@@ -8,9 +8,8 @@
 #include <memory>
 #include <set>
 
+#include "cache/ambient_cache.h"
 #include "cache/ambient_octree.h"
-#include "cache/triangle_bvh.h"
-#include "core/parallel.h"
 #include "cache/buffers.h"
 #include "cache/cache_context.h"
 #include "cache/cache_option_table.h"
@@ -20,7 +19,9 @@
 #include "cache/near_field.h"
 #include "cache/records.h"
 #include "cache/sharing.h"
+#include "cache/triangle_bvh.h"
 #include "core/error.h"
+#include "core/parallel.h"
 #include "mesh/mesh_check.h"
 #include "mesh/mesh_io.h"
 #include "scenes.h"
@@ -94,6 +95,46 @@ TEST(CacheStages, OctreeStopsOnceTheDirectDecisionIsSettled) {
   EXPECT_FALSE(never.octree.stopped_early());
 }
 
+// Without a BVH the points stand in for the box test's second surface: two
+// plates facing each other across a gap much smaller than the size rule's
+// boxes are split where the points of one see those of the other, and one
+// plate alone is not. The direct decision's first look uses it, so the
+// armadillo scan is sent to Monte Carlo before any BVH or box test (its
+// size rule alone predicted 28 buffer rays a point against a limit of 51;
+// with the stand-in 54, the full octree 226).
+TEST(CacheStages, PointsStandInForTheSecondSurfaceWithoutABvh) {
+  // A small square at z = 1 puts the root's centre, and with it a box
+  // boundary, away from the gap: both plates then share boxes.
+  Mesh plates, plate;
+  for (Mesh* m : {&plates, &plate}) {
+    test::add_grid(*m, -1, 1, -1, 1, 0.0, 32, true);
+    test::add_grid(*m, 0.9, 1, 0.9, 1, 1.0, 2, true);
+  }
+  test::add_grid(plates, -1, 1, -1, 1, 0.2, 32, false);
+  OctreeOptions sizes = octree_options_of(CacheOptions{});
+  OctreeOptions stand_in = sizes;
+  stand_in.points_stand_in = true;
+  for (const Mesh* m : {&plates, &plate}) {
+    std::unique_ptr<TracedScene> scene = TracedScene::build(*m, triangulate(*m));
+    SamplePoints points = vertex_points(*m, vertex_normals(*m), scene->frame());
+    const size_t size_rule = AmbientOctree(points, nullptr, sizes).leaves().size();
+    const size_t with_points = AmbientOctree(points, nullptr, stand_in).leaves().size();
+    std::printf("[octree] %s: %zu boxes by the size rule, %zu with the points' stand-in\n",
+                m == &plates ? "two facing plates" : "one plate", size_rule, with_points);
+    if (m == &plates)
+      EXPECT_GT(with_points, 2 * size_rule);
+    else
+      EXPECT_EQ(with_points, size_rule);
+  }
+  Mesh armadillo = read_mesh(std::string(AOBOX_MESHES) + "/armadillo.ply");
+  std::unique_ptr<TracedScene> scene = TracedScene::build(armadillo, triangulate(armadillo));
+  SamplePoints points = vertex_points(armadillo, vertex_normals(armadillo), scene->frame());
+  CacheStats stats;
+  bake_cache(*scene, points, CacheOptions{}, {}, &stats);
+  EXPECT_EQ(stats.points_direct, points.size());
+  EXPECT_EQ(stats.box_tests, 0u) << "decided only after the BVH and the box tests";
+}
+
 // The build looks at its stop every 512 nodes of a level, not only at the
 // level's end: a level of many nodes is cut short once the boxes so far and
 // the nodes left pass the limit (the CAD engine's crossing level held 22 of
@@ -147,8 +188,7 @@ TEST(CacheStages, FirstRecordsAreAnIndependentSetWithinTheirRings) {
   for (size_t p = 0; p < ctx.n; ++p) {
     if (records[p]) continue;
     bool outranked = false;
-    for (uint32_t q : rings.around(p, ctx.options.record_rings))
-      outranked |= record_priority(q) > record_priority(p);
+    for (uint32_t q : rings.around(p, ctx.options.record_rings)) outranked |= record_priority(q) > record_priority(p);
     EXPECT_TRUE(outranked) << p;
   }
   EXPECT_GT(count, ctx.n / 40);

@@ -311,18 +311,21 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
 }
 
 // The decision of direct_threshold, taken before anything is built where
-// the octree's size rule alone (no BVH, no box test, no reordering of the
-// points) already settles it. The full octree refines the size rule's
-// boxes, and a refined box nearly always has more corners than it lost
-// (each child brings corners on the box's edges, faces and inside), so the
-// size rule's corners are taken as a lower bound of the full octree's. Not
-// a strict one: a corner of a box may lie in none of its children (those
-// without points are never made), and a smaller neighbour may share the
-// new ones. A wrong call costs speed only: the bake is then Monte Carlo's
-// at direct_rays, as `--method mc` gives it (bunny00 and human decide here;
-// the CAD engine, bunny and the armadillo scan in the octree's first levels,
-// which stop once the decision is settled). Returns false, having changed
-// nothing, otherwise.
+// an octree of the size rule and the points' own second-surface test (no
+// BVH, no box test, no reordering of the points;
+// OctreeOptions::points_stand_in) already settles it. The full octree
+// refines where that one does and more (the box test sees the triangles,
+// not a sample of the points), and a refined box nearly always has more
+// corners than it lost (each child brings corners on the box's edges, faces
+// and inside), so its corners are taken as a lower bound of the full
+// octree's. Not a strict one: a corner of a box may lie in none of its
+// children (those without points are never made), and a smaller neighbour
+// may share the new ones. A wrong call costs speed only: the bake is then
+// Monte Carlo's at direct_rays, as `--method mc` gives it (every coarse
+// benchmark mesh decides here: bunny, bunny00, armadillo's scan, the human
+// and the CAD engine; before the stand-in, bunny, the scan and the engine
+// needed the BVH and the octree's first levels, 4-7% of the scan's bake).
+// Returns false, having changed nothing, otherwise.
 bool bake_directly_before_building(const TracedScene& scene, const SamplePoints& points, const CacheOptions& options,
                                    const WorkShare& share, const ProgressCallback& progress, std::vector<float>& values,
                                    CacheStats& stats, CacheInspection* inspection) {
@@ -331,7 +334,9 @@ bool bake_directly_before_building(const TracedScene& scene, const SamplePoints&
   const CacheOptions& clamped = resolved.clamped;
   if (direct_limit_rays(clamped) <= 0) return false;
   const int cell_count = CubeCells(clamped.buffer_resolution).count();
-  const AmbientOctree sizes_only(points, nullptr, octree_options_deciding(resolved, cell_count, points.size()));
+  OctreeOptions deciding = octree_options_deciding(resolved, cell_count, points.size());
+  deciding.points_stand_in = true;
+  const AmbientOctree sizes_only(points, nullptr, deciding);
   const double lower_bound = predict_buffer_rays(sizes_only, cell_count, resolved.cell_rays, points.size());
   if (!sharing_cannot_pay(clamped, lower_bound)) return false;
   stats.points = points.size();

@@ -24,6 +24,31 @@ constexpr uint32_t kRepresentatives = 2;
 // Nodes of one level refined between two looks at the build's stop.
 constexpr size_t kStopCheckNodes = 512;
 
+// Points of a node the stand-in second-surface test looks at, at most,
+// spread over its Morton range: enough to find a facing surface, and the
+// test stays a small part of the size rule's build.
+constexpr uint32_t kStandInPoints = 64;
+
+// The points' stand-in for the box test (OctreeOptions::points_stand_in):
+// does a representative of keyed[begin, end) see another of its points in
+// front of its tangent plane, turned against it?
+bool points_face_each_other(const std::vector<std::pair<uint64_t, uint32_t>>& keyed, uint32_t begin, uint32_t end,
+                            const SamplePoints& points, float size, const OctreeOptions& options) {
+  const uint32_t count = end - begin, reps = std::min(count, kRepresentatives);
+  const uint32_t step = std::max<uint32_t>(1, count / kStandInPoints);
+  for (uint32_t r = 0; r < reps; ++r) {
+    const uint32_t p = keyed[begin + (uint64_t(count) * r) / reps + (count / reps) / 2].second;
+    const Vec3f &x = points.position[p], &n = points.normal[p];
+    for (uint32_t i = begin; i < end; i += step) {
+      const uint32_t q = keyed[i].second;
+      if (dot(n, points.normal[q]) < options.refine_facing &&
+          dot(n, points.position[q] - x) > options.refine_tolerance * size)
+        return true;
+    }
+  }
+  return false;
+}
+
 }  // namespace
 
 AmbientOctree::AmbientOctree(const SamplePoints& points, const TriangleBvh* bvh, const OctreeOptions& options) {
@@ -86,6 +111,8 @@ AmbientOctree::AmbientOctree(const SamplePoints& points, const TriangleBvh* bvh,
           smallest = std::fmin(smallest, s_min(keyed[i].second));
         }
         refine = size > largest;
+        if (!refine && !bvh && options.points_stand_in && size > smallest)
+          refine = points_face_each_other(keyed, node.begin, node.end, points, size, options);
         if (!refine && bvh && size > smallest) {
           Box3f box{root_lo_ + Vec3f(float(node.x), float(node.y), float(node.z)) * size,
                     root_lo_ + Vec3f(float(node.x + 1), float(node.y + 1), float(node.z + 1)) * size};
@@ -95,8 +122,8 @@ AmbientOctree::AmbientOctree(const SamplePoints& points, const TriangleBvh* bvh,
           uint32_t reps = std::min(count, kRepresentatives);
           for (uint32_t r = 0; r < reps && !refine; ++r) {
             uint32_t p = keyed[node.begin + (uint64_t(count) * r) / reps + (count / reps) / 2].second;
-            refine = bvh->any_in_box_front(grown, points.position[p], points.normal[p],
-                                           options.refine_tolerance * size, options.refine_facing);
+            refine = bvh->any_in_box_front(grown, points.position[p], points.normal[p], options.refine_tolerance * size,
+                                           options.refine_facing);
             tests.fetch_add(1, std::memory_order_relaxed);
           }
         }

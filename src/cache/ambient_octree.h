@@ -22,6 +22,14 @@ struct OctreeOptions {
   // since children without points are never made). The cache's direct
   // decision needs no more than that (ambient_cache.cpp).
   uint64_t stop_above_corners = UINT64_MAX;
+  // Without a BVH, the points stand in for the second-surface test: a node
+  // larger than h is refined where a representative point has another point
+  // of the node in front of its tangent plane (beyond refine_tolerance x the
+  // box) and turned against it (normals' dot < refine_facing). The direct
+  // decision's first look (ambient_cache.cpp) uses it: the size rule alone
+  // could not tell armadillo's scan, bunny or the CAD engine from their
+  // subdivisions (CacheStages.PointsStandInForTheSecondSurfaceWithoutABvh).
+  bool points_stand_in = false;
 };
 
 class AmbientOctree {
@@ -59,7 +67,6 @@ class AmbientOctree {
   uint64_t distinct_corners() const;
 
  private:
-
   Vec3f root_lo_;
   float root_size_ = 1.0f;
   std::vector<Leaf> leaves_;
