@@ -310,6 +310,21 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
   return std::move(s.results.value);
 }
 
+// Monte Carlo over every point, traced in the octree's Morton order (a
+// spatial order, so that Monte Carlo need not sort the points again; the
+// points without a normal, which no octree holds, last). The values do not
+// depend on the order: they are `--method mc`'s.
+std::vector<float> bake_monte_carlo_in_order(const TracedScene& scene, const SamplePoints& points,
+                                             const MonteCarloOptions& mc, std::vector<uint32_t> order,
+                                             const ProgressCallback& progress, MonteCarloStats& mc_stats) {
+  for (size_t p = 0; p < points.size(); ++p)
+    if (points.normal[p] == Vec3f()) order.push_back(uint32_t(p));
+  const std::vector<float> ordered = bake_monte_carlo(scene, scene.frame(), points, mc, progress, &mc_stats, &order);
+  std::vector<float> values(points.size(), 0.0f);
+  for (size_t i = 0; i < order.size(); ++i) values[order[i]] = ordered[i];
+  return values;
+}
+
 // The decision of direct_threshold, taken before anything is built where
 // an octree of the size rule and the points' own second-surface test (no
 // BVH, no box test, no reordering of the points;
@@ -336,6 +351,7 @@ bool bake_directly_before_building(const TracedScene& scene, const SamplePoints&
   const int cell_count = CubeCells(clamped.buffer_resolution).count();
   OctreeOptions deciding = octree_options_deciding(resolved, cell_count, points.size());
   deciding.points_stand_in = true;
+  deciding.keep_point_order = true;
   const AmbientOctree sizes_only(points, nullptr, deciding);
   const double lower_bound = predict_buffer_rays(sizes_only, cell_count, resolved.cell_rays, points.size());
   if (!sharing_cannot_pay(clamped, lower_bound)) return false;
@@ -348,7 +364,9 @@ bool bake_directly_before_building(const TracedScene& scene, const SamplePoints&
   mc.seed = resolved.seed;
   mc.max_distance = resolved.max_distance;
   MonteCarloStats mc_stats;
-  values = bake_monte_carlo_share(scene, scene.frame(), points, mc, share, progress, &mc_stats);
+  values = share.count() == 1
+               ? bake_monte_carlo_in_order(scene, points, mc, sizes_only.point_order(), progress, mc_stats)
+               : bake_monte_carlo_share(scene, scene.frame(), points, mc, share, progress, &mc_stats);
   stats.points_direct = points.size();
   stats.points_without_normal = mc_stats.points_without_normal;
   stats.rays_direct = mc_stats.rays_traced;

@@ -85,6 +85,10 @@ AmbientOctree::AmbientOctree(const SamplePoints& points, const TriangleBvh* bvh,
     }
   });
   tbb::parallel_sort(keyed.begin(), keyed.end());
+  if (options.keep_point_order) {
+    point_order_.resize(keyed.size());
+    for (size_t i = 0; i < keyed.size(); ++i) point_order_[i] = keyed[i].second;
+  }
 
   // Per point: the largest box it allows (k h) and the smallest it still
   // refines for a second surface (h). A point with no spacing (isolated

@@ -30,6 +30,9 @@ struct OctreeOptions {
   // could not tell armadillo's scan, bunny or the CAD engine from their
   // subdivisions (CacheStages.PointsStandInForTheSecondSurfaceWithoutABvh).
   bool points_stand_in = false;
+  // Keep the points' Morton order (point_order()): the direct decision's
+  // Monte Carlo bake traces in it instead of sorting the points again.
+  bool keep_point_order = false;
 };
 
 class AmbientOctree {
@@ -46,8 +49,9 @@ class AmbientOctree {
   // holds more than one surface (some of its points sees, in the node grown by
   // half its size, geometry more than tolerance x size above its tangent
   // plane) and its edge still exceeds the points' spacing. Nodes without
-  // points are never created. Without a BVH only (a) refines: the leaves
-  // are then a subset of the full octree's, bought without a box test
+  // points are never created. Without a BVH only (a) refines, and with
+  // points_stand_in the points' own test for (b): the leaves are then
+  // nearly a subset of the full octree's, bought without a box test
   // (ambient_cache.cpp decides with them whether to build the rest).
   AmbientOctree(const SamplePoints& points, const TriangleBvh* bvh, const OctreeOptions& options);
 
@@ -65,12 +69,16 @@ class AmbientOctree {
   // stopped at (the boxes' count), not the corners themselves.
   bool stopped_early() const { return stopped_early_; }
   uint64_t distinct_corners() const;
+  // With OctreeOptions::keep_point_order: the points that have a normal, in
+  // Morton order (a spatial order); else empty.
+  const std::vector<uint32_t>& point_order() const { return point_order_; }
 
  private:
   Vec3f root_lo_;
   float root_size_ = 1.0f;
   std::vector<Leaf> leaves_;
   std::vector<uint32_t> point_leaf_;
+  std::vector<uint32_t> point_order_;
   uint64_t box_tests_ = 0;
   bool stopped_early_ = false;
   uint64_t corners_at_stop_ = 0;
