@@ -130,12 +130,12 @@ TEST(CubeCells, CellOfADirectionIsTheCellItWasDrawnIn) {
 
 TEST(BoxVisibility, HandMadeCases) {
   std::vector<Vec3f> v = {
-      {0.2f, 0.2f, 0.5f}, {0.8f, 0.2f, 0.5f}, {0.5f, 0.8f, 0.5f},    // 0-2: inside the unit box, z = 0.5
-      {-1.0f, 0.5f, 0.7f}, {2.0f, 0.4f, 0.7f}, {0.5f, 3.0f, 0.7f},   // 3-5: crosses the box's faces, z = 0.7
-      {0.2f, 0.2f, 0.1f}, {0.8f, 0.2f, 0.1f}, {0.5f, 0.8f, 0.1f},    // 6-8: inside, z = 0.1 (behind a plane at 0.3)
-      {1.0f, 0.0f, 0.9f}, {2.0f, 0.0f, 0.9f}, {2.0f, 1.0f, 0.9f},    // 9-11: touches the box's edge x = 1
-      {0.1f, 0.1f, 0.9f}, {0.5f, 0.5f, 0.9f}, {0.9f, 0.9f, 0.9f},    // 12-14: degenerate (collinear)
-      {3.0f, 3.0f, 3.0f}, {4.0f, 3.0f, 3.0f}, {3.0f, 4.0f, 3.0f},    // 15-17: outside the box
+      {0.2f, 0.2f, 0.5f},  {0.8f, 0.2f, 0.5f}, {0.5f, 0.8f, 0.5f},  // 0-2: inside the unit box, z = 0.5
+      {-1.0f, 0.5f, 0.7f}, {2.0f, 0.4f, 0.7f}, {0.5f, 3.0f, 0.7f},  // 3-5: crosses the box's faces, z = 0.7
+      {0.2f, 0.2f, 0.1f},  {0.8f, 0.2f, 0.1f}, {0.5f, 0.8f, 0.1f},  // 6-8: inside, z = 0.1 (behind a plane at 0.3)
+      {1.0f, 0.0f, 0.9f},  {2.0f, 0.0f, 0.9f}, {2.0f, 1.0f, 0.9f},  // 9-11: touches the box's edge x = 1
+      {0.1f, 0.1f, 0.9f},  {0.5f, 0.5f, 0.9f}, {0.9f, 0.9f, 0.9f},  // 12-14: degenerate (collinear)
+      {3.0f, 3.0f, 3.0f},  {4.0f, 3.0f, 3.0f}, {3.0f, 4.0f, 3.0f},  // 15-17: outside the box
   };
   Box3f box{{0, 0, 0}, {1, 1, 1}};
   Vec3f p{0.5f, 0.5f, 0.3f}, up{0, 0, 1};
@@ -257,7 +257,8 @@ TEST(Cache, InsideClosedSphereIsDark) {
     sum += b.cache[i];
     worst = std::max(worst, double(b.cache[i]));
   }
-  std::printf("[cache] inside closed sphere: mean %.4f max %.4f (closed form 0)\n", sum / double(b.cache.size()), worst);
+  std::printf("[cache] inside closed sphere: mean %.4f max %.4f (closed form 0)\n", sum / double(b.cache.size()),
+              worst);
   EXPECT_LT(sum / double(b.cache.size()), 0.005);
 }
 
@@ -461,6 +462,29 @@ TEST(Cache, SecondLevelOfRecordsSharesMoreForFewerRays) {
     EXPECT_LE(sum, s->points);
     EXPECT_GE(sum + s->points_fallback + s->points_without_normal, s->points);
   }
+}
+
+// Records are read when they agree within near_share_spread: 0.2 since the
+// second session of 2026-12-18, 0.1 before. On the smooth subdivided bunny
+// the wider spread lets more points interpolate, for 6% fewer rays, at
+// about the same error (armadillo Loop x3: 3.4% fewer rays, the same RMSE;
+// docs/cache.md, "The dense mesh's plateau").
+TEST(Cache, RecordsAgreeingWithinTheSpreadShareForFewerRays) {
+  SubdivisionOptions so;
+  so.levels = 2;
+  Mesh m = subdivide(read_mesh(std::string(AOBOX_MESHES) + "/bunny.obj"), so);
+  CacheOptions narrow, wide;
+  narrow.near_share_spread = 0.1f;
+  narrow.direct_threshold = wide.direct_threshold = 0;  // the sharing itself is under test
+  ASSERT_EQ(wide.near_share_spread, 0.2f);
+  Baked a = bake(m, narrow, 512), b = bake(m, wide);
+  const double e_narrow = rmse(a.cache, a.reference), e_wide = rmse(b.cache, a.reference);
+  std::printf("[cache] subdivided bunny: spread 0.1 RMSE %.5f, %.1f rays/pt; 0.2 RMSE %.5f, %.1f rays/pt\n", e_narrow,
+              double(a.stats.rays_total()) / double(m.vertex_count()), e_wide,
+              double(b.stats.rays_total()) / double(m.vertex_count()));
+  EXPECT_GT(b.stats.points_near_shared, a.stats.points_near_shared);
+  EXPECT_LT(double(b.stats.rays_total()), 0.97 * double(a.stats.rays_total()));
+  EXPECT_LT(e_wide, e_narrow + 0.0005);
 }
 
 TEST(Cache, NoSeamAcrossBoxesOfDifferentSizes) {

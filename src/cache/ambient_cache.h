@@ -45,7 +45,10 @@ struct CacheOptions {
   int near_record_rings = 2;   // records: local priority maxima within this many mesh rings
   int near_record_levels = 2;  // ... then among the points that cannot share, one ring apart, this many times in all
   int near_share_rings = 5;    // a point reads the records within this many rings (0 = no sharing)
-  float near_share_spread = 0.1f;    // ... when their accessibilities differ by at most this
+  // ... when their accessibilities differ by at most this: 0.2 traced 3-10%
+  // fewer rays than 0.1 on armadillo Loop x2 and x3 at every preset, at the
+  // same RMSE within 2% (Cache.RecordsAgreeingWithinTheSpreadShareForFewerRays)
+  float near_share_spread = 0.2f;
   int near_share_min_records = 2;    // ... and at least this many of them
   float near_share_degrees = 20.0f;  // ... face within this angle of the point's normal (a smooth surface)
   float near_share_turn_degrees =
@@ -106,10 +109,10 @@ struct CacheStats {
   uint64_t points_direct = 0, rays_direct = 0;
   // Texels the lazy inside test found inside geometry (their rays are in rays_texels).
   uint64_t texels_computed = 0, texels_interpolated = 0, rays_texels = 0, texels_inside = 0;
-  uint64_t texels_probed = 0;   // border texels estimated from neighbours and checked by a 16-ray probe
-  uint64_t texels_on_lines = 0; // texels estimated along a line through them, checked so too
-  uint64_t box_tests = 0;       // box visibility tests run (refinement + near field)
-  uint64_t buffers_inside = 0;  // buffers rejected as inside a closed solid
+  uint64_t texels_probed = 0;    // border texels estimated from neighbours and checked by a 16-ray probe
+  uint64_t texels_on_lines = 0;  // texels estimated along a line through them, checked so too
+  uint64_t box_tests = 0;        // box visibility tests run (refinement + near field)
+  uint64_t buffers_inside = 0;   // buffers rejected as inside a closed solid
   uint32_t max_depth = 0;
   // Wall time per phase: octree (with the BVH), records (choosing them and
   // what their readers need of them), gather (corners and new buffers), near
