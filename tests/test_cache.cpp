@@ -430,13 +430,21 @@ TEST(Cache, AgreesWithMonteCarloOnBunny) {
   EXPECT_LT(abs_err[size_t(0.99 * double(abs_err.size() - 1))], 0.08);
 }
 
+namespace {
+// Bunny, Loop-subdivided twice (29 k vertices): a smooth surface where the
+// records' sharing settles most points.
+Mesh bunny_subdivided_twice() {
+  SubdivisionOptions so;
+  so.levels = 2;
+  return subdivide(read_mesh(std::string(AOBOX_MESHES) + "/bunny.obj"), so);
+}
+}  // namespace
+
 // The second level of records (chosen among the points that could not
 // interpolate the first) lets more points interpolate, for fewer rays, at
 // about the same error; and sharing spreads over a subdivided surface.
 TEST(Cache, SecondLevelOfRecordsSharesMoreForFewerRays) {
-  SubdivisionOptions so;
-  so.levels = 2;
-  Mesh m = subdivide(read_mesh(std::string(AOBOX_MESHES) + "/bunny.obj"), so);
+  Mesh m = bunny_subdivided_twice();
   CacheOptions one_level, two_levels;
   one_level.near_record_levels = 1;
   one_level.direct_threshold = two_levels.direct_threshold = 0;  // the records themselves are under test
@@ -470,9 +478,7 @@ TEST(Cache, SecondLevelOfRecordsSharesMoreForFewerRays) {
 // about the same error (armadillo Loop x3: 3.4% fewer rays, the same RMSE;
 // docs/cache.md, "The dense mesh's plateau").
 TEST(Cache, RecordsAgreeingWithinTheSpreadShareForFewerRays) {
-  SubdivisionOptions so;
-  so.levels = 2;
-  Mesh m = subdivide(read_mesh(std::string(AOBOX_MESHES) + "/bunny.obj"), so);
+  Mesh m = bunny_subdivided_twice();
   CacheOptions narrow, wide;
   narrow.near_share_spread = 0.1f;
   narrow.direct_threshold = wide.direct_threshold = 0;  // the sharing itself is under test
