@@ -352,11 +352,11 @@ bool bake_directly_before_building(const TracedScene& scene, const SamplePoints&
   OctreeOptions deciding = octree_options_deciding(resolved, cell_count, points.size());
   deciding.points_stand_in = true;
   deciding.keep_point_order = true;
-  const AmbientOctree sizes_only(points, nullptr, deciding);
-  const double lower_bound = predict_buffer_rays(sizes_only, cell_count, resolved.cell_rays, points.size());
+  const AmbientOctree first_look(points, nullptr, deciding);
+  const double lower_bound = predict_buffer_rays(first_look, cell_count, resolved.cell_rays, points.size());
   if (!sharing_cannot_pay(clamped, lower_bound)) return false;
   stats.points = points.size();
-  add_octree_stats(sizes_only, stats);
+  add_octree_stats(first_look, stats);
   stats.predicted_buffer_rays = lower_bound;
   stats.seconds_octree = clock.seconds();
   MonteCarloOptions mc;
@@ -365,13 +365,13 @@ bool bake_directly_before_building(const TracedScene& scene, const SamplePoints&
   mc.max_distance = resolved.max_distance;
   MonteCarloStats mc_stats;
   values = share.count() == 1
-               ? bake_monte_carlo_in_order(scene, points, mc, sizes_only.point_order(), progress, mc_stats)
+               ? bake_monte_carlo_in_order(scene, points, mc, first_look.point_order(), progress, mc_stats)
                : bake_monte_carlo_share(scene, scene.frame(), points, mc, share, progress, &mc_stats);
   stats.points_direct = points.size();
   stats.points_without_normal = mc_stats.points_without_normal;
   stats.rays_direct = mc_stats.rays_traced;
   stats.seconds_fallback = mc_stats.seconds;
-  if (inspection) fill_direct_inspection(sizes_only, points, *inspection);
+  if (inspection) fill_direct_inspection(first_look, points, *inspection);
   return true;
 }
 

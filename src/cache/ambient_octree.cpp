@@ -24,6 +24,13 @@ constexpr uint32_t kRepresentatives = 2;
 // Nodes of one level refined between two looks at the build's stop.
 constexpr size_t kStopCheckNodes = 512;
 
+// Representative r of `reps` spread over a node's Morton range
+// keyed[begin, begin + count): the middle of its r-th part.
+uint32_t representative(const std::vector<std::pair<uint64_t, uint32_t>>& keyed, uint32_t begin, uint32_t count,
+                        uint32_t r, uint32_t reps) {
+  return keyed[begin + (uint64_t(count) * r) / reps + (count / reps) / 2].second;
+}
+
 // Points of a node the stand-in second-surface test looks at, at most,
 // spread over its Morton range: enough to find a facing surface, and the
 // test stays a small part of the size rule's build.
@@ -37,7 +44,7 @@ bool points_face_each_other(const std::vector<std::pair<uint64_t, uint32_t>>& ke
   const uint32_t count = end - begin, reps = std::min(count, kRepresentatives);
   const uint32_t step = std::max<uint32_t>(1, count / kStandInPoints);
   for (uint32_t r = 0; r < reps; ++r) {
-    const uint32_t p = keyed[begin + (uint64_t(count) * r) / reps + (count / reps) / 2].second;
+    const uint32_t p = representative(keyed, begin, count, r, reps);
     const Vec3f &x = points.position[p], &n = points.normal[p];
     for (uint32_t i = begin; i < end; i += step) {
       const uint32_t q = keyed[i].second;
@@ -125,7 +132,7 @@ AmbientOctree::AmbientOctree(const SamplePoints& points, const TriangleBvh* bvh,
           uint32_t count = node.end - node.begin;
           uint32_t reps = std::min(count, kRepresentatives);
           for (uint32_t r = 0; r < reps && !refine; ++r) {
-            uint32_t p = keyed[node.begin + (uint64_t(count) * r) / reps + (count / reps) / 2].second;
+            uint32_t p = representative(keyed, node.begin, count, r, reps);
             refine = bvh->any_in_box_front(grown, points.position[p], points.normal[p], options.refine_tolerance * size,
                                            options.refine_facing);
             tests.fetch_add(1, std::memory_order_relaxed);
