@@ -310,19 +310,14 @@ std::vector<float> bake_cache_in_order(const TracedScene& scene, const SamplePoi
   return std::move(s.results.value);
 }
 
-// Monte Carlo over every point, traced in the octree's Morton order (a
-// spatial order, so that Monte Carlo need not sort the points again; the
-// points without a normal, which no octree holds, last). The values do not
-// depend on the order: they are `--method mc`'s.
-std::vector<float> bake_monte_carlo_in_order(const TracedScene& scene, const SamplePoints& points,
-                                             const MonteCarloOptions& mc, std::vector<uint32_t> order,
-                                             const ProgressCallback& progress, MonteCarloStats& mc_stats) {
+// Every point in the first look's Morton order, a spatial order, so that
+// the direct bake need not sort the points again; the points without a
+// normal, which no octree holds, last.
+std::vector<uint32_t> every_point_in_order(const AmbientOctree& first_look, const SamplePoints& points) {
+  std::vector<uint32_t> order = first_look.point_order();
   for (size_t p = 0; p < points.size(); ++p)
     if (points.normal[p] == Vec3f()) order.push_back(uint32_t(p));
-  const std::vector<float> ordered = bake_monte_carlo(scene, scene.frame(), points, mc, progress, &mc_stats, &order);
-  std::vector<float> values(points.size(), 0.0f);
-  for (size_t i = 0; i < order.size(); ++i) values[order[i]] = ordered[i];
-  return values;
+  return order;
 }
 
 // The decision of direct_threshold, taken before anything is built where
@@ -364,9 +359,13 @@ bool bake_directly_before_building(const TracedScene& scene, const SamplePoints&
   mc.seed = resolved.seed;
   mc.max_distance = resolved.max_distance;
   MonteCarloStats mc_stats;
-  values = share.count() == 1
-               ? bake_monte_carlo_in_order(scene, points, mc, first_look.point_order(), progress, mc_stats)
-               : bake_monte_carlo_share(scene, scene.frame(), points, mc, share, progress, &mc_stats);
+  // A farm shard reports its range of spatial_order as its own
+  // (bake_job.cpp, own_cache_share), so it bakes in that order; the values
+  // are the same either way.
+  values = share.is_shard()
+               ? bake_monte_carlo_share(scene, scene.frame(), points, mc, share, progress, &mc_stats)
+               : bake_monte_carlo_in_order(scene, scene.frame(), points, mc, every_point_in_order(first_look, points),
+                                           share, progress, &mc_stats);
   stats.points_direct = points.size();
   stats.points_without_normal = mc_stats.points_without_normal;
   stats.rays_direct = mc_stats.rays_traced;

@@ -111,7 +111,14 @@ std::vector<float> bake_monte_carlo_share(const RayQuery& scene, const SceneFram
                                           const ProgressCallback& progress, MonteCarloStats* stats,
                                           std::vector<uint32_t>* owned) {
   if (share.count() == 1) return bake_monte_carlo(scene, frame, points, options, progress, stats);
-  const std::vector<uint32_t> order = spatial_order(points.position);
+  return bake_monte_carlo_in_order(scene, frame, points, options, spatial_order(points.position), share, progress,
+                                   stats, owned);
+}
+
+std::vector<float> bake_monte_carlo_in_order(const RayQuery& scene, const SceneFrame& frame, const SamplePoints& points,
+                                             const MonteCarloOptions& options, const std::vector<uint32_t>& order,
+                                             const WorkShare& share, const ProgressCallback& progress,
+                                             MonteCarloStats* stats, std::vector<uint32_t>* owned) {
   const std::vector<float> ordered =
       bake_monte_carlo_subset_share(scene, frame, points, options, order, share, progress, stats, owned);
   std::vector<float> result(order.size(), 0.0f);

@@ -52,6 +52,15 @@ std::vector<float> bake_monte_carlo_share(const RayQuery& scene, const SceneFram
                                           const ProgressCallback& progress, MonteCarloStats* stats,
                                           std::vector<uint32_t>* owned = nullptr);
 
+// As bake_monte_carlo_share, with the points taken in `order` (a spatial
+// order of every point, given by a caller that has one already) instead of
+// sorted here: the values are the same, in point order; the share is a
+// contiguous range of `order`.
+std::vector<float> bake_monte_carlo_in_order(const RayQuery& scene, const SceneFrame& frame, const SamplePoints& points,
+                                             const MonteCarloOptions& options, const std::vector<uint32_t>& order,
+                                             const WorkShare& share, const ProgressCallback& progress,
+                                             MonteCarloStats* stats, std::vector<uint32_t>* owned = nullptr);
+
 // The same over the listed points only, in their order (value i is that of
 // points[subset[i]]): this process bakes its contiguous range of the list,
 // MPI ranks exchange, a shard holds its range (the others 0) and lists it
@@ -59,7 +68,8 @@ std::vector<float> bake_monte_carlo_share(const RayQuery& scene, const SceneFram
 std::vector<float> bake_monte_carlo_subset_share(const RayQuery& scene, const SceneFrame& frame,
                                                  const SamplePoints& points, const MonteCarloOptions& options,
                                                  const std::vector<uint32_t>& subset, const WorkShare& share,
-                                                 const ProgressCallback& progress = {}, MonteCarloStats* stats = nullptr,
+                                                 const ProgressCallback& progress = {},
+                                                 MonteCarloStats* stats = nullptr,
                                                  std::vector<uint32_t>* owned = nullptr);
 
 }  // namespace aobox
