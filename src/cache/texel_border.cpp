@@ -4,7 +4,6 @@
 #include <cmath>
 
 #include "core/parallel.h"
-#include "core/sampling.h"
 #include "reference/monte_carlo.h"
 
 namespace aobox {
@@ -55,7 +54,7 @@ float neighbour_mean(const SamplePoints& points, const TexelGatherOptions& optio
 std::vector<float> neighbour_means(const SamplePoints& points, const TexelGatherOptions& options,
                                    const TexelImage& image, const std::vector<uint32_t>& unknown,
                                    NeighbourSources sources) {
-  const float cos_normal = std::cos(options.normal_degrees * kPi / 180.0f);
+  const float cos_normal = cos_normal_limit(options);
   std::vector<float> mean(unknown.size(), -1.0f);
   parallel_for(unknown.size(), 1024, [&](size_t b, size_t e) {
     for (size_t i = b; i < e; ++i) mean[i] = neighbour_mean(points, options, image, unknown[i], cos_normal, sources);

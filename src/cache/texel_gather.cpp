@@ -8,7 +8,6 @@
 #include "cache/texel_image.h"
 #include "cache/texel_lines.h"
 #include "core/parallel.h"
-#include "core/sampling.h"
 #include "reference/monte_carlo.h"
 
 namespace aobox {
@@ -335,7 +334,7 @@ bool interpolate_cell(const SamplePoints& points, const TexelGatherOptions& opti
   const int xs[2] = {x0, std::min(x0 + s, image.width - 1)}, ys[2] = {y0, std::min(y0 + s, image.height - 1)};
   size_t corner[4];
   for (int k = 0; k < 4; ++k) corner[k] = image.index(xs[k & 1], ys[k >> 1]);
-  const float cos_normal = std::cos(options.normal_degrees * kPi / 180.0f);
+  const float cos_normal = cos_normal_limit(options);
   const int x_end = xs[1], y_end = ys[1];
   cell_values.assign(size_t(s + 1) * size_t(s + 1), -1.0f);
   for (int y = y0; y <= y_end; ++y)

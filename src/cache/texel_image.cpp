@@ -2,7 +2,11 @@
 
 #include <cmath>
 
+#include "core/sampling.h"
+
 namespace aobox {
+
+float cos_normal_limit(const TexelGatherOptions& options) { return std::cos(options.normal_degrees * kPi / 180.0f); }
 
 TexelImage make_texel_image(const TexelGrid& grid) {
   TexelImage image;

@@ -42,6 +42,10 @@ struct TexelImage {
   bool inside_image(int x, int y) const { return x >= 0 && y >= 0 && x < width && y < height; }
 };
 
+// cos(options.normal_degrees): how far two texels' normals may turn for
+// one to be read at the other (cells, border neighbours, lines).
+float cos_normal_limit(const TexelGatherOptions& options);
+
 // Every covered texel not inside geometry unknown, the others not baked.
 TexelImage make_texel_image(const TexelGrid& grid);
 

@@ -4,7 +4,6 @@
 
 #include "cache/texel_border.h"
 #include "core/parallel.h"
-#include "core/sampling.h"
 
 namespace aobox {
 
@@ -47,7 +46,7 @@ size_t fill_along_lines(const TracedScene& scene, const SamplePoints& points, co
   if (unknown.empty()) return 0;
   // Every estimate reads known texels only, and all are made before any is
   // kept: the result does not depend on the threads.
-  const float cos_normal = std::cos(options.normal_degrees * kPi / 180.0f);
+  const float cos_normal = cos_normal_limit(options);
   std::vector<float> estimate(unknown.size(), -1.0f);
   parallel_for(unknown.size(), 1024, [&](size_t b, size_t e) {
     for (size_t i = b; i < e; ++i) estimate[i] = line_estimate(points, options, image, unknown[i], h, cos_normal);
